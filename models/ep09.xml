@@ -33,14 +33,16 @@
        the stiffest mode (a sleeper on its rail pad and ballast) has omega h well below the limit 2
        (tests/cabsim/vehicle/test_track.py). The twin takes 2 substeps per 1 ms scenario sample.
        Contacts are not used: wheel-rail contact is the passive-force callback. -->
-  <!-- userdata: per-step inputs of the callback; joint user: (role, number): 1 lateral / 2 yaw / 3 bounce /
+  <!-- userdata: per-step inputs of the callback, then the wheel outputs it writes each step (copied into
+       the user sensor cabsim_wheel_outputs); joint user: (role, number): 1 lateral / 2 yaw / 3 bounce /
        4 roll of wheelset number, 5 sleeper of wheel number (1-8: 1_left, 1_right, ..., 4_right) -->
-  <size nuserdata="43" nuser_jnt="2"/>
+  <size nuserdata="115" nuser_jnt="2"/>
 
   <custom>
     <!-- [layout version, f11 N, f22 N, f23 N m, f33 N m2, conicity, r0 m, b0 m, K_gy N/m, k_f N/m,
          flange clearance m, v_min m/s, C_H N/m^1.5, delta0 m, Q0 N, pad k N/m, pad c N s/m,
-         userdata address of the inputs]; userdata from that address:
+         userdata address of the inputs, userdata address of the wheel outputs, sensordata address of
+         the sensor cabsim_wheel_outputs]; userdata from the inputs' address:
          speed curvature y_rail_1_left y_rail_1_right y_rail_2_left y_rail_2_right y_rail_3_left
          y_rail_3_right y_rail_4_left y_rail_4_right y_align_rate_1 y_align_rate_2 y_align_rate_3
          y_align_rate_4 psi_track_1 psi_track_2 psi_track_3 psi_track_4 z_rail_1_left z_rail_1_right
@@ -48,8 +50,10 @@
          z_rail_rate_1_left z_rail_rate_1_right z_rail_rate_2_left z_rail_rate_2_right
          z_rail_rate_3_left z_rail_rate_3_right z_rail_rate_4_left z_rail_rate_4_right contact_model
          friction_1_left friction_1_right friction_2_left friction_2_right friction_3_left
-         friction_3_right friction_4_left friction_4_right -->
-    <numeric name="cabsim_creep" data="2.0 17247115.612375535 16064426.988337228 51977.5790152683 155.66899720158273 0.15 0.625 0.75 40942.76374999999 30000000.0 0.007 10.0 101082088531.69348 0.00010083902509616781 102356.90937499999 65000000.0 75000.0 0.0"/>
+         friction_3_right friction_4_left friction_4_right
+         from the outputs' address, per wheel (1_left, 1_right, ..., 4_right):
+         normal fx f_out f_up n_tread n_flange angle_tread angle_flange ratio_max -->
+    <numeric name="cabsim_creep" data="3.0 17247115.612375535 16064426.988337228 51977.5790152683 155.66899720158273 0.15 0.625 0.75 40942.76374999999 30000000.0 0.007 10.0 101082088531.69348 0.00010083902509616781 102356.90937499999 65000000.0 75000.0 0.0 43.0 0.0"/>
     <!-- profile contact (cabsim/vehicle/contact/wheelset.py): [version, FASTSIM nx, ny, lateral rail
          stiffness N/m per wheel, table of the S1002
          wheel on the UIC60 1:40 rail (cabsim/vehicle/contact/tables.py): rows, first shift m, step m,
@@ -1281,6 +1285,7 @@
   </tendon>
 
   <sensor>
+    <user name="cabsim_wheel_outputs" objtype="xbody" objname="carbody" dim="72" needstage="acc" datatype="real"/>
     <accelerometer name="driver_seat_acc" site="driver_seat"/>
     <gyro name="driver_seat_gyro" site="driver_seat"/>
     <framequat name="driver_seat_quat" objtype="site" objname="driver_seat"/>

@@ -1,8 +1,12 @@
 """Wheel-rail outputs of a twin run: per-wheel forces, contact angle, flange flag, friction, lateral position.
 
-The callback's own functions applied to the sampled states (TwinResult fields ``wheel_q``, ``wheel_y``,
-``wheel_fx``, ``wheel_contact_angle``, ``wheel_flange``, ``wheel_friction``, ``wheel_tangential_ratio``,
-``wheelset_lateral``; units in :class:`cabsim.vehicle.results.TwinResult`).
+TwinResult fields ``wheel_q``, ``wheel_y``, ``wheel_fx``, ``wheel_contact_angle``, ``wheel_flange``,
+``wheel_friction``, ``wheel_tangential_ratio``, ``wheelset_lateral`` (units in
+:class:`cabsim.vehicle.results.TwinResult`). The profile contact's per-wheel values are those the callback
+computed in the run itself at the sample times (:data:`cabsim.vehicle.creep.WHEEL_OUTPUTS`, recorded by the
+user sensor :data:`cabsim.vehicle.creep.OUTPUT_SENSOR`: :func:`recorded_outputs`); without a recording they
+are recomputed by the callback's own functions on the sampled states (:func:`recomputed_outputs`, the
+reference the recording is tested against).
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ import numpy as np
 from cabsim.vehicle import creep
 from cabsim.vehicle.contact.wheelset import contact_history
 from cabsim.vehicle.contact.wheelset_kernel import OUT as KERNEL_OUT
+from cabsim.vehicle.results import WHEELS
 
 if TYPE_CHECKING:
     from cabsim.vehicle.twin import Twin
@@ -24,32 +29,26 @@ if TYPE_CHECKING:
 FLANK_ANGLE = 0.6
 
 
-def contact_outputs(twin: Twin, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray, normal: np.ndarray
-                    ) -> dict[str, np.ndarray]:
-    """Wheel-rail outputs (N, 8) / (N, 4) from states, controls and normal forces (TwinResult fields).
+def recorded_outputs(twin: Twin, sensordata: np.ndarray) -> dict[str, np.ndarray]:
+    """Return the callback's per-wheel outputs (N, 8) of :data:`~cabsim.vehicle.creep.WHEEL_OUTPUTS` by name.
 
-    The callback's own functions on the sampled states. With the nonlinear contact
-    (:func:`cabsim.vehicle.contact.wheelset.contact_history`) ``wheel_q`` is the wheel's whole
-    vertical force, normal load plus the creep forces' vertical part, ``wheel_y`` its whole lateral
-    force (normal and tangential); with the linear model ``wheel_q`` is the normal force and
-    ``wheel_y`` as :meth:`Twin.lateral_forces`.
+    Read from the recorded sensor rows (the sensors of the first substep of each sample: the callback's
+    values at the sample's state and inputs).
+    """
+    return {name: sensordata[:, cols] for name, cols in creep.output_columns(twin.model).items()}
+
+
+def recomputed_outputs(twin: Twin, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray, normal: np.ndarray
+                       ) -> dict[str, np.ndarray]:
+    """Return the profile contact's per-wheel outputs (N, 8) of WHEEL_OUTPUTS, recomputed on the states.
+
+    :func:`cabsim.vehicle.contact.wheelset.contact_history` (the callback's own function) on the states,
+    the controls and the normal forces Q ``normal`` (N, 8) [N].
     """
     m = twin.model
     n = qpos.shape[0]
     col = {k: ctrl[:, c] for k, c in twin._carrier.items()}
     joints = {(i, j): m.joint(f"wheelset_{i + 1}_{j}").id for i in range(4) for j in ("y", "yaw")}
-    y = np.stack([qpos[:, joints[(i, "y")]] for i in range(4)], axis=1)
-    y_track = np.stack([0.5 * (col[f"y_rail_{i + 1}_left"] + col[f"y_rail_{i + 1}_right"])
-                        for i in range(4)], axis=1)
-    out = {"wheelset_lateral": y - y_track}
-    nonlinear = np.asarray(col["contact_model"] == creep.CONTACT_NONLINEAR)
-    if not nonlinear.any():
-        lateral = twin.lateral_forces(qpos, qvel, ctrl, normal)
-        out.update(wheel_q=normal, wheel_y=lateral, **linear_longitudinal(twin, y - y_track, qvel, col))
-        # the linear model has no flange geometry: no wheelset_lateral for the derailment test's flange
-        # limit (its initial equilibrium on a wildly varying gauge is not one; the flange springs hold)
-        out["wheelset_lateral"] = None
-        return out
     states = np.empty((n, 4, 4))
     inputs = np.empty((n, 4, 10))
     for i in range(4):
@@ -64,20 +63,49 @@ def contact_outputs(twin: Twin, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.nda
                                 c.min_speed, np.ascontiguousarray(states), np.ascontiguousarray(inputs))
     w = wheels.reshape(n, 8, -1)  # wheel order of WHEELS: (wheelset, left/right)
     slot = {name: k for k, name in enumerate(KERNEL_OUT)}
+    return {"normal": normal, **{name: w[:, :, slot[name]] for name in creep.WHEEL_OUTPUTS[1:]}}
+
+
+def contact_outputs(twin: Twin, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray, normal: np.ndarray,
+                    wheels: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+    """Wheel-rail outputs (N, 8) / (N, 4) from states, controls and normal forces (TwinResult fields).
+
+    ``wheels``: the callback's per-wheel outputs of the run (:func:`recorded_outputs`); None: recomputed
+    (:func:`recomputed_outputs`). With the nonlinear contact ``wheel_q`` is the wheel's whole vertical
+    force, normal load plus the creep forces' vertical part, ``wheel_y`` its whole lateral force (normal
+    and tangential); with the linear model ``wheel_q`` is the normal force and ``wheel_y`` as
+    :meth:`Twin.lateral_forces`.
+    """
+    m = twin.model
+    col = {k: ctrl[:, c] for k, c in twin._carrier.items()}
+    joints = {(i, j): m.joint(f"wheelset_{i + 1}_{j}").id for i in range(4) for j in ("y", "yaw")}
+    y = np.stack([qpos[:, joints[(i, "y")]] for i in range(4)], axis=1)
+    y_track = np.stack([0.5 * (col[f"y_rail_{i + 1}_left"] + col[f"y_rail_{i + 1}_right"])
+                        for i in range(4)], axis=1)
+    out = {"wheelset_lateral": y - y_track}
+    nonlinear = np.asarray(col["contact_model"] == creep.CONTACT_NONLINEAR)
+    if not nonlinear.any():
+        lateral = twin.lateral_forces(qpos, qvel, ctrl, normal)
+        out.update(wheel_q=normal, wheel_y=lateral, **linear_longitudinal(twin, y - y_track, qvel, col))
+        # the linear model has no flange geometry: no wheelset_lateral for the derailment test's flange
+        # limit (its initial equilibrium on a wildly varying gauge is not one; the flange springs hold)
+        out["wheelset_lateral"] = None
+        return out
+    w = wheels if wheels is not None else recomputed_outputs(twin, qpos, qvel, ctrl, normal)
     sigma = np.tile([1.0, -1.0], 4)
     # flange contact: the flange point on the flank carries load (a flange-root contact, γ ≤ FLANK_ANGLE,
     # is reported with the angle of the point carrying the larger normal force)
-    flange = (w[:, :, slot["n_flange"]] > 0.0) & (w[:, :, slot["angle_flange"]] > FLANK_ANGLE)
-    main = np.where(w[:, :, slot["n_flange"]] > w[:, :, slot["n_tread"]], w[:, :, slot["angle_flange"]],
-                    w[:, :, slot["angle_tread"]])
+    flange = (w["n_flange"] > 0.0) & (w["angle_flange"] > FLANK_ANGLE)
+    main = np.where(w["n_flange"] > w["n_tread"], w["angle_flange"], w["angle_tread"])
+    friction = np.stack([col[f"friction_{wheel}"] for wheel in WHEELS], axis=1)
     out.update(
-        wheel_q=normal + w[:, :, slot["f_up"]],
-        wheel_y=sigma * w[:, :, slot["f_out"]],
-        wheel_fx=w[:, :, slot["fx"]],
-        wheel_contact_angle=np.where(flange, w[:, :, slot["angle_flange"]], main),
+        wheel_q=normal + w["f_up"],
+        wheel_y=sigma * w["f_out"],
+        wheel_fx=w["fx"].copy(),
+        wheel_contact_angle=np.where(flange, w["angle_flange"], main),
         wheel_flange=flange,
-        wheel_friction=w[:, :, len(KERNEL_OUT) + 2],
-        wheel_tangential_ratio=w[:, :, slot["ratio_max"]],
+        wheel_friction=friction,
+        wheel_tangential_ratio=w["ratio_max"].copy(),
     )
     return out
 

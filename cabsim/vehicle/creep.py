@@ -19,7 +19,8 @@ Everything the callback needs is in the model and the data, so it acts on every 
 that carries the creep marker (no registration) and leaves other models alone:
 
 - model: the custom numeric ``cabsim_creep`` (:data:`CREEP_NUMERIC`) holds [layout version, f11, f22,
-  f23, f33, λ, r0, b0, K_gy, k_f, c, v_min, C_H, δ0, Q0, k_p, c_p, userdata address of the inputs]
+  f23, f33, λ, r0, b0, K_gy, k_f, c, v_min, C_H, δ0, Q0, k_p, c_p, userdata address of the inputs,
+  userdata address of the outputs, sensordata address of the output sensor]
   (:class:`CreepParameters`, then :class:`~cabsim.vehicle.wheel_rail.vertical.VerticalContactParameters`);
   the joint user fields (``nuser_jnt`` ≥ 2) mark each wheelset's lateral (role 1), yaw (2), bounce (3)
   and roll (4) joint and its number 1-4, and each wheel's sleeper joint (role 5) and its wheel number 1-8
@@ -27,9 +28,14 @@ that carries the creep marker (no registration) and leaves other models alone:
   contact tables (:func:`cabsim.vehicle.contact.wheelset.contact_numeric`);
 - data: the per-step inputs in ``userdata`` from that address, in the order of :data:`INPUTS`.
 
+Outputs: each step the callback writes per wheel :data:`WHEEL_OUTPUTS` into the ``userdata`` block at the
+outputs' address; ``mjcb_sensor`` (:func:`copy_outputs`) copies it into the user sensor :data:`OUTPUT_SENSOR`
+(:mod:`cabsim.vehicle.wheel_outputs`), so a run reads them from the sensors of ``mujoco.rollout``.
+
 :func:`passive_forces` calls the two models; the callback MuJoCo calls is that code compiled by numba
-into a C function (:func:`compiled_callback`: no C compiler, no shared library outside numba's own cache,
-which lives in this package's ``__pycache__`` or numba's per-user cache directory). It holds no state, so
+into a C function (:func:`compiled_callback`, :mod:`cabsim.vehicle.creep_compiled`: no C compiler, no
+shared library outside numba's own cache, which lives in this package's ``__pycache__`` or numba's
+per-user cache directory). It holds no state, so
 ``mujoco.rollout`` runs it on several threads. :func:`use_backend` ``("python")`` installs the same
 functions run by the Python interpreter instead (the reference the compiled code is tested against).
 A model whose marker is malformed (layout version, sizes, missing joints) gets NaN in ``qfrc_passive[0]``,
@@ -39,15 +45,12 @@ so MuJoCo flags the step (``mjWARN_BADQACC``) instead of running without wheel-r
 from __future__ import annotations
 
 import ctypes
-import types as pytypes
 from dataclasses import astuple, dataclass
 from functools import cache
 
 import mujoco
 import numba
 import numpy as np
-from numba import carray, types
-from numba.core.extending import intrinsic
 
 from cabsim.errors import SimulationError
 from cabsim.vehicle.contact.tables import HEADER as TABLE_HEADER
@@ -59,20 +62,34 @@ from cabsim.vehicle.contact.wheelset import (
     WHEEL_SLOTS,
     wheelset_contact,
 )
+from cabsim.vehicle.creep_compiled import STAGE_ACC, interpreted, make_callbacks
 from cabsim.vehicle.mujoco_structs import offsets
 from cabsim.vehicle.parameters import EP09, EP09Parameters
 from cabsim.vehicle.results import WHEELS
+from cabsim.vehicle.wheel_outputs import (
+    KERNEL_SLOTS,
+    N_OUTPUTS,
+    N_WHEEL_OUTPUTS,
+    OUTPUT_SENSOR,
+    WHEEL_OUTPUTS,
+    sensor_problems,
+    wheel_output_columns,
+)
 from cabsim.vehicle.wheel_rail.tangential import wheelset_forces, wheelset_terms
 from cabsim.vehicle.wheel_rail.vertical import VerticalContactParameters, normal_force
 
 __all__ = [
     "CREEP_NUMERIC",
     "INPUTS",
+    "N_OUTPUTS",
+    "OUTPUT_SENSOR",
+    "WHEEL_OUTPUTS",
     "CreepCallbackError",
     "CreepParameters",
     "backend_name",
     "check_model",
     "install",
+    "output_columns",
     "require_installed",
     "use_backend",
     "vertical_parameters",
@@ -83,11 +100,15 @@ __all__ = [
 #: Name of the model's custom numeric holding the creep constants (the marker the callback looks for).
 CREEP_NUMERIC = "cabsim_creep"
 #: Version of the numeric's layout: [version, 11 creep constants (CreepParameters order), 5 vertical
-#: contact constants (VerticalContactParameters order), userdata address].
-LAYOUT_VERSION = 2.0
+#: contact constants (VerticalContactParameters order), userdata address of the inputs, userdata address
+#: of the wheel outputs, sensordata address of the wheel-output sensor (both −1: no outputs)].
+LAYOUT_VERSION = 3.0
 N_CREEP = 11
 N_VERTICAL = 5
-NUMERIC_SIZE = 2 + N_CREEP + N_VERTICAL
+NUMERIC_SIZE = 4 + N_CREEP + N_VERTICAL
+#: numeric indices of the three addresses
+INPUT_ADDRESS, OUTPUT_ADDRESS, SENSOR_ADDRESS = 1 + N_CREEP + N_VERTICAL, 2 + N_CREEP + N_VERTICAL, \
+    3 + N_CREEP + N_VERTICAL
 #: Joint user field 0: role of a joint; field 1: its wheelset number 1-4 (roles 1-4) or its wheel
 #: number 1-8 in the order of WHEELS (role 5, the sleeper of that wheel's track).
 ROLE_LATERAL, ROLE_YAW, ROLE_BOUNCE, ROLE_ROLL, ROLE_SLEEPER = 1.0, 2.0, 3.0, 4.0, 5.0
@@ -114,6 +135,8 @@ CONTACT_LINEAR, CONTACT_NONLINEAR = 0.0, 1.0
 
 
 offsets()  # verified against the running MuJoCo at import: StructLayoutError names a mismatch
+
+
 
 
 class CreepCallbackError(SimulationError):
@@ -163,9 +186,15 @@ class CreepParameters:
         """Return the 11 constants in field order (the order of the model numeric)."""
         return np.array(astuple(self), dtype=np.float64)
 
-    def numeric(self, vertical: VerticalContactParameters, userdata_address: int = 0) -> list[float]:
-        """Return the numeric: [LAYOUT_VERSION, 11 constants, 5 vertical constants, userdata address]."""
-        return [LAYOUT_VERSION, *astuple(self), *astuple(vertical), float(userdata_address)]
+    def numeric(self, vertical: VerticalContactParameters, userdata_address: int = 0,
+                output_address: int = -1, sensor_address: int = -1) -> list[float]:
+        """Return the numeric: [LAYOUT_VERSION, 11 constants, 5 vertical constants, the three addresses].
+
+        Addresses: userdata index of the inputs, userdata index of the outputs block and sensordata index
+        of the :data:`OUTPUT_SENSOR` (−1, −1: the callback writes no outputs).
+        """
+        return [LAYOUT_VERSION, *astuple(self), *astuple(vertical), float(userdata_address),
+                float(output_address), float(sensor_address)]
 
 
 def vertical_parameters(
@@ -191,9 +220,13 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
     ``qfrc[0]`` (module docstring).
     """
     njnt = jnt_qposadr.size
-    base = int(numeric[NUMERIC_SIZE - 1]) if numeric.size == NUMERIC_SIZE else -1
-    ok = numeric.size == NUMERIC_SIZE and numeric[0] == LAYOUT_VERSION and nuser >= 2
+    sized = numeric.size == NUMERIC_SIZE
+    base = int(numeric[INPUT_ADDRESS]) if sized else -1
+    out = int(numeric[OUTPUT_ADDRESS]) if sized else -1
+    ok = sized and numeric[0] == LAYOUT_VERSION and nuser >= 2
     ok = ok and base >= 0 and base + N_INPUTS <= userdata.size
+    ok = ok and (out < 0 or (out + N_OUTPUTS <= userdata.size
+                             and (out >= base + N_INPUTS or out + N_OUTPUTS <= base)))
     # joint ids: wheelset (lateral, yaw, bounce, roll) × 4 and the 8 sleepers, from the user fields
     wsj = np.full((4, 4), -1)
     sleeper = np.full(8, -1)
@@ -236,6 +269,8 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
             qfrc[jnt_dofadr[jz]] += n
             qfrc[jnt_dofadr[jr]] += arm * n
             qfrc[ds] -= n
+            if out >= 0:
+                userdata[out + k * N_WHEEL_OUTPUTS] = n
             if side == 0:
                 nl = n
             else:
@@ -255,6 +290,11 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
             qfrc[jnt_dofadr[jz]] += fz
             qfrc[jnt_dofadr[jr]] += mx
             qfrc[dp] += mz
+            if out >= 0:
+                for side in range(2):
+                    at = out + (2 * i + side) * N_WHEEL_OUTPUTS + 1
+                    for j in range(N_WHEEL_OUTPUTS - 1):
+                        userdata[at + j] = wheels[side, KERNEL_SLOTS[j]]
         else:
             fc, fg, fl, fr, mz = wheelset_terms(
                 c, qpos[jnt_qposadr[jy]], qvel[dy], qpos[jnt_qposadr[jp]], qvel[dp], yl, yr, yrate, v, psit,
@@ -262,104 +302,47 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
             )  # fmt: skip
             qfrc[dy] += ((fc + fg) + fl) + fr
             qfrc[dp] += mz
+            if out >= 0:
+                for side in range(2):
+                    at = out + (2 * i + side) * N_WHEEL_OUTPUTS + 1
+                    for j in range(N_WHEEL_OUTPUTS - 1):
+                        userdata[at + j] = 0.0
+
+
+@numba.njit(cache=True)
+def copy_outputs(numeric, userdata, sensordata):
+    """Copy the outputs block of ``userdata`` into the :data:`OUTPUT_SENSOR` data (``mjcb_sensor``).
+
+    Acts only where the numeric (:data:`CREEP_NUMERIC` data) names both blocks and they lie within
+    ``userdata`` and ``sensordata``.
+    """
+    if numeric.size != NUMERIC_SIZE or numeric[0] != LAYOUT_VERSION:
+        return
+    out, adr = int(numeric[OUTPUT_ADDRESS]), int(numeric[SENSOR_ADDRESS])
+    if out < 0 or adr < 0 or out + N_OUTPUTS > userdata.size or adr + N_OUTPUTS > sensordata.size:
+        return
+    for k in range(N_OUTPUTS):
+        sensordata[adr + k] = userdata[out + k]
 
 
 # ------------------------------------------------------------------------------ compiled callback
-def _pointer_intrinsic(dtype):
-    """Numba intrinsic: integer address → typed pointer (for carray)."""
-
-    @intrinsic
-    def as_pointer(typingctx, address):
-        sig = types.CPointer(dtype)(types.uintp)
-
-        def codegen(context, builder, signature, args):
-            return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
-
-        return sig, codegen
-
-    return as_pointer
-
-
-_f64_ptr = _pointer_intrinsic(types.float64)
-_i32_ptr = _pointer_intrinsic(types.int32)
-_i64_ptr = _pointer_intrinsic(types.int64)
-_u64_ptr = _pointer_intrinsic(types.uint64)
-_u8_ptr = _pointer_intrinsic(types.uint8)
-
-
-def _make_callback(o: tuple[int, ...], marker: tuple[int, ...], contact_marker: tuple[int, ...]):
-    """Compile ``void passive(const mjModel* m, mjData* d)`` for the field offsets ``o`` (StructOffsets).
-
-    The offsets and the names of the two numerics (NUL-terminated byte tuples) are closure variables:
-    numba's cache key includes them, so a different MuJoCo layout never reuses a cached function compiled
-    for another one.
-    """
-    (o_nq, o_nv, o_njnt, o_nuser, o_nnum, o_nud, o_qposadr, o_dofadr, o_user, o_numadr, o_numsize,
-     o_numdata, o_namenum, o_names, o_qpos, o_qvel, o_ud, o_qfrc) = o  # fmt: skip
-
-    @numba.njit
-    def find(names, name_adr, nnum, name):
-        for n in range(nnum):
-            chars = carray(_u8_ptr(names + name_adr[n]), len(name))
-            same = True
-            for i in range(len(name)):
-                if chars[i] != name[i]:
-                    same = False
-                    break
-            if same:
-                return n
-        return -1
-
-    @numba.cfunc(types.void(types.uintp, types.uintp), cache=True)
-    def passive(m, d):
-        nnum = carray(_i64_ptr(m + o_nnum), 1)[0]
-        if nnum <= 0:
-            return
-        names = carray(_u64_ptr(m + o_names), 1)[0]
-        name_adr = carray(_i32_ptr(carray(_u64_ptr(m + o_namenum), 1)[0]), nnum)
-        k = find(names, name_adr, nnum, marker)
-        if k < 0:
-            return
-        numadr = carray(_i32_ptr(carray(_u64_ptr(m + o_numadr), 1)[0]), nnum)
-        numsize = carray(_i32_ptr(carray(_u64_ptr(m + o_numsize), 1)[0]), nnum)
-        numdata = carray(_u64_ptr(m + o_numdata), 1)[0]
-        numeric = carray(_f64_ptr(numdata + 8 * numadr[k]), numsize[k])
-        kc = find(names, name_adr, nnum, contact_marker)
-        contact = carray(_f64_ptr(numdata + 8 * numadr[max(kc, 0)]), numsize[kc] if kc >= 0 else 0)
-        nq = carray(_i64_ptr(m + o_nq), 1)[0]
-        nv = carray(_i64_ptr(m + o_nv), 1)[0]
-        njnt = carray(_i64_ptr(m + o_njnt), 1)[0]
-        nuser = carray(_i64_ptr(m + o_nuser), 1)[0]
-        nud = carray(_i64_ptr(m + o_nud), 1)[0]
-        qposadr = carray(_i32_ptr(carray(_u64_ptr(m + o_qposadr), 1)[0]), njnt)
-        dofadr = carray(_i32_ptr(carray(_u64_ptr(m + o_dofadr), 1)[0]), njnt)
-        user = carray(_f64_ptr(carray(_u64_ptr(m + o_user), 1)[0]), njnt * nuser)
-        qpos = carray(_f64_ptr(carray(_u64_ptr(d + o_qpos), 1)[0]), nq)
-        qvel = carray(_f64_ptr(carray(_u64_ptr(d + o_qvel), 1)[0]), nv)
-        userdata = carray(_f64_ptr(carray(_u64_ptr(d + o_ud), 1)[0]), nud)
-        qfrc = carray(_f64_ptr(carray(_u64_ptr(d + o_qfrc), 1)[0]), nv)
-        passive_forces(numeric, contact, qposadr, dofadr, user, nuser, qpos, qvel, userdata, qfrc)
-
-    return passive
-
-
 @cache
+def _compiled():
+    return make_callbacks(tuple(offsets()), (*CREEP_NUMERIC.encode(), 0), (*CONTACT_NUMERIC.encode(), 0),
+                          passive_forces, copy_outputs)
+
+
 def compiled_callback():
     """Return the numba-compiled ``mjcb_passive`` (``.address``: its C function pointer, ``.ctypes``)."""
-    return _make_callback(tuple(offsets()), (*CREEP_NUMERIC.encode(), 0), (*CONTACT_NUMERIC.encode(), 0))
+    return _compiled()[0]
 
 
-def _interpreted(fn):
-    """Return the Python function behind a numba dispatcher, its numba callees replaced the same way."""
-    py = fn.py_func
-    glob = dict(py.__globals__)
-    for n in py.__code__.co_names:
-        if isinstance(glob.get(n), numba.core.registry.CPUDispatcher):
-            glob[n] = _interpreted(glob[n])
-    return pytypes.FunctionType(py.__code__, glob, py.__name__, py.__defaults__, py.__closure__)
+def compiled_sensor_callback():
+    """Return the numba-compiled ``mjcb_sensor``: copies the wheel outputs into :data:`OUTPUT_SENSOR`."""
+    return _compiled()[1]
 
 
-_PASSIVE_PY = _interpreted(passive_forces)
+_PASSIVE_PY = interpreted(passive_forces)
 
 
 def python_callback(m: mujoco.MjModel, d: mujoco.MjData) -> None:
@@ -376,6 +359,16 @@ def python_callback(m: mujoco.MjModel, d: mujoco.MjData) -> None:
     )  # fmt: skip
 
 
+_COPY_PY = interpreted(copy_outputs)
+
+
+def python_sensor_callback(m: mujoco.MjModel, d: mujoco.MjData, stage: int) -> None:
+    """Run :func:`copy_outputs` in the Python interpreter: the reference ``mjcb_sensor``."""
+    k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, CREEP_NUMERIC)
+    if k >= 0 and int(stage) == STAGE_ACC:
+        _COPY_PY(m.numeric(k).data, d.userdata, d.sensordata)
+
+
 BACKENDS = ("numba", "python")
 _backend = "numba"
 
@@ -385,13 +378,17 @@ def backend_name() -> str:
     return _backend
 
 
-def _callback():
-    return compiled_callback().ctypes if _backend == "numba" else python_callback
+def _callbacks():
+    if _backend == "numba":
+        return compiled_callback().ctypes, compiled_sensor_callback().ctypes
+    return python_callback, python_sensor_callback
 
 
 def install() -> None:
-    """Install the active backend's callback as MuJoCo's (process-global) ``mjcb_passive``."""
-    mujoco.set_mjcb_passive(_callback())
+    """Install the active backend's callbacks as MuJoCo's (process-global) mjcb_passive and mjcb_sensor."""
+    passive, sensor = _callbacks()
+    mujoco.set_mjcb_passive(passive)
+    mujoco.set_mjcb_sensor(sensor)
 
 
 def use_backend(name: str) -> None:
@@ -403,28 +400,38 @@ def use_backend(name: str) -> None:
     install()
 
 
-def require_installed() -> None:
-    """Raise :class:`CreepCallbackError` unless MuJoCo's ``mjcb_passive`` is the creep callback."""
-    cb = mujoco.get_mjcb_passive()
+def _is(cb, want) -> bool:
     if _backend == "numba":
-        want = compiled_callback().address
-        ok = isinstance(cb, ctypes._CFuncPtr) and ctypes.cast(cb, ctypes.c_void_p).value == want
-    else:
-        ok = cb is python_callback
-    if not ok:
+        return isinstance(cb, ctypes._CFuncPtr) and ctypes.cast(cb, ctypes.c_void_p).value == want.address
+    return cb is want
+
+
+def require_installed() -> None:
+    """Raise :class:`CreepCallbackError` unless MuJoCo's ``mjcb_passive`` and ``mjcb_sensor`` are ours."""
+    passive = mujoco.get_mjcb_passive()
+    sensor = mujoco.get_mjcb_sensor()
+    numba_backend = _backend == "numba"
+    if not _is(passive, compiled_callback() if numba_backend else python_callback):
         raise CreepCallbackError(
-            f"ep09 twin: MuJoCo's mjcb_passive is {cb!r}, not the creep callback: the run would have no "
+            f"ep09 twin: MuJoCo's mjcb_passive is {passive!r}, not the creep callback: the run would have no "
             "wheel-rail creep forces (call cabsim.vehicle.creep.install() after replacing it)",
             element="mjcb_passive",
+        )
+    if not _is(sensor, compiled_sensor_callback() if numba_backend else python_sensor_callback):
+        raise CreepCallbackError(
+            f"ep09 twin: MuJoCo's mjcb_sensor is {sensor!r}, not the creep callback's output copy: the run "
+            "would have no wheel outputs (call cabsim.vehicle.creep.install() after replacing it)",
+            element="mjcb_sensor",
         )
 
 
 def check_model(model: mujoco.MjModel) -> None:
     """Raise :class:`CreepCallbackError` naming every problem of the model's wheel-rail layout.
 
-    Checks the numeric (size, version, userdata address within ``nuserdata``), that exactly one lateral,
-    yaw, bounce and roll joint (slide/hinge) is marked for each wheelset 1-4 and one sleeper slide joint
-    for each wheel 1-8.
+    Checks the numeric (size, version, the inputs' and outputs' userdata blocks within ``nuserdata`` and
+    apart, the outputs' sensordata address that of the user sensor :data:`OUTPUT_SENSOR` of dimension
+    :data:`N_OUTPUTS` at the acceleration stage), that exactly one lateral, yaw, bounce and roll joint
+    (slide/hinge) is marked for each wheelset 1-4 and one sleeper slide joint for each wheel 1-8.
     """
     bad = []
     k = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, CREEP_NUMERIC)
@@ -435,9 +442,8 @@ def check_model(model: mujoco.MjModel) -> None:
         bad.append(f"numeric '{CREEP_NUMERIC}' has {data.size} values, expected {NUMERIC_SIZE}")
     elif data[0] != LAYOUT_VERSION:
         bad.append(f"numeric '{CREEP_NUMERIC}' layout version {data[0]}, expected {LAYOUT_VERSION}")
-    elif not (0 <= data[-1] <= model.nuserdata - N_INPUTS and data[-1] == int(data[-1])):
-        bad.append(f"userdata address {data[-1]} must be an integer in [0, nuserdata - {N_INPUTS}] "
-                   f"(nuserdata = {model.nuserdata})")  # fmt: skip
+    else:
+        bad += _address_problems(model, data)
     if model.nuser_jnt < 2:
         bad.append(f"nuser_jnt = {model.nuser_jnt}, expected >= 2 (role, number)")
     else:
@@ -467,7 +473,27 @@ def check_model(model: mujoco.MjModel) -> None:
         raise CreepCallbackError("ep09 model wheel-rail layout: " + "; ".join(bad), element=CREEP_NUMERIC)
 
 
+def _address_problems(model: mujoco.MjModel, data: np.ndarray) -> list[str]:
+    """Problems of the numeric's three addresses (:func:`check_model`)."""
+    bad = []
+    base, out, adr = (data[i] for i in (INPUT_ADDRESS, OUTPUT_ADDRESS, SENSOR_ADDRESS))
+    for what, value, size in (("inputs", base, N_INPUTS), ("outputs", out, N_OUTPUTS)):
+        if not (0 <= value <= model.nuserdata - size and value == int(value)):
+            bad.append(f"userdata address of the {what} {value} must be an integer in "
+                       f"[0, nuserdata - {size}] (nuserdata = {model.nuserdata})")  # fmt: skip
+    if not bad and base < out + N_OUTPUTS and out < base + N_INPUTS:
+        bad.append(f"userdata blocks overlap: inputs [{base:g}, {base + N_INPUTS:g}), outputs "
+                   f"[{out:g}, {out + N_OUTPUTS:g})")
+    bad += sensor_problems(model, adr)
+    return bad
+
+
 def input_addresses(model: mujoco.MjModel) -> dict[str, int]:
     """Userdata index of each of :data:`INPUTS` in ``model`` (after :func:`check_model`)."""
-    base = int(model.numeric(CREEP_NUMERIC).data[-1])
+    base = int(model.numeric(CREEP_NUMERIC).data[INPUT_ADDRESS])
     return {name: base + k for k, name in enumerate(INPUTS)}
+
+
+def output_columns(model: mujoco.MjModel) -> dict[str, np.ndarray]:
+    """Sensordata columns (8,) of each of :data:`WHEEL_OUTPUTS`, wheels in the order of WHEELS."""
+    return wheel_output_columns(int(model.numeric(CREEP_NUMERIC).data[SENSOR_ADDRESS]))

@@ -223,6 +223,8 @@ def build_xml(p: EP09Parameters = EP09) -> str:
         )
     tendons = "\n".join(_fixed(n, c, coef, extra) for n, c, coef, extra in tendon_table(p))
     sensors = [
+        f'    <user name="{creep.OUTPUT_SENSOR}" objtype="xbody" objname="carbody" dim="{creep.N_OUTPUTS}" '
+        'needstage="acc" datatype="real"/>',
         '    <accelerometer name="driver_seat_acc" site="driver_seat"/>',
         '    <gyro name="driver_seat_gyro" site="driver_seat"/>',
         '    <framequat name="driver_seat_quat" objtype="site" objname="driver_seat"/>',
@@ -235,7 +237,8 @@ def build_xml(p: EP09Parameters = EP09) -> str:
     bc = p.lateral_bumpstop_clearance
     cv = creep.vertical_parameters(p)
     t = p.track
-    numeric = " ".join(repr(float(x)) for x in creep.CreepParameters.from_parameters(p).numeric(cv, 0))
+    numeric = " ".join(repr(float(x)) for x in creep.CreepParameters.from_parameters(p).numeric(
+        cv, 0, creep.N_INPUTS, 0))
     table = contact_numeric(p.wheel_radius, p.flange_stiffness)
     contact = textwrap.fill(" ".join(f"{float(x):.10g}" for x in table), 110, initial_indent=" " * 6,
                             subsequent_indent=" " * 6)
@@ -276,15 +279,19 @@ def build_xml(p: EP09Parameters = EP09) -> str:
        the stiffest mode (a sleeper on its rail pad and ballast) has omega h well below the limit 2
        (tests/cabsim/vehicle/test_track.py). The twin takes 2 substeps per 1 ms scenario sample.
        Contacts are not used: wheel-rail contact is the passive-force callback. -->
-  <!-- userdata: per-step inputs of the callback; joint user: (role, number): 1 lateral / 2 yaw / 3 bounce /
+  <!-- userdata: per-step inputs of the callback, then the wheel outputs it writes each step (copied into
+       the user sensor {creep.OUTPUT_SENSOR}); joint user: (role, number): 1 lateral / 2 yaw / 3 bounce /
        4 roll of wheelset number, 5 sleeper of wheel number (1-8: 1_left, 1_right, ..., 4_right) -->
-  <size nuserdata="{creep.N_INPUTS}" nuser_jnt="2"/>
+  <size nuserdata="{creep.N_INPUTS + creep.N_OUTPUTS}" nuser_jnt="2"/>
 
   <custom>
     <!-- [layout version, f11 N, f22 N, f23 N m, f33 N m2, conicity, r0 m, b0 m, K_gy N/m, k_f N/m,
          flange clearance m, v_min m/s, C_H N/m^1.5, delta0 m, Q0 N, pad k N/m, pad c N s/m,
-         userdata address of the inputs]; userdata from that address:
-{inputs} -->
+         userdata address of the inputs, userdata address of the wheel outputs, sensordata address of
+         the sensor {creep.OUTPUT_SENSOR}]; userdata from the inputs' address:
+{inputs}
+         from the outputs' address, per wheel (1_left, 1_right, ..., 4_right):
+         {" ".join(creep.WHEEL_OUTPUTS)} -->
     <numeric name="{creep.CREEP_NUMERIC}" data="{numeric}"/>
     <!-- profile contact (cabsim/vehicle/contact/wheelset.py): [version, FASTSIM nx, ny, lateral rail
          stiffness N/m per wheel, table of the S1002

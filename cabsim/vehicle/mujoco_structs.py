@@ -25,7 +25,7 @@ from cabsim.errors import SimulationError
 __all__ = ["StructLayoutError", "StructOffsets", "offsets"]
 
 #: Model sizes the callback reads (``mjtSize``: 64-bit signed integers).
-MODEL_SIZES = ("nq", "nv", "njnt", "nuser_jnt", "nnumeric", "nuserdata")
+MODEL_SIZES = ("nq", "nv", "njnt", "nuser_jnt", "nnumeric", "nuserdata", "nsensordata")
 #: Model arrays the callback reads: (field, binding attribute used to check the pointer).
 MODEL_ARRAYS = (
     "jnt_qposadr",
@@ -38,7 +38,7 @@ MODEL_ARRAYS = (
     "names",
 )
 #: Data arrays the callback reads or writes.
-DATA_ARRAYS = ("qpos", "qvel", "userdata", "qfrc_passive")
+DATA_ARRAYS = ("qpos", "qvel", "userdata", "qfrc_passive", "sensordata")
 
 _SCALARS = {
     "int": ctypes.c_int,
@@ -63,7 +63,9 @@ _PROBE_XML = """<mujoco>
   <worldbody>
     <body><freejoint name="free"/><geom size="0.1"/></body>
     <body pos="1 0 0"><joint name="slide" type="slide" user="7 8 9"/><geom size="0.1"/></body>
+    <site name="probe"/>
   </worldbody>
+  <sensor><framepos objtype="site" objname="probe"/><framepos objtype="site" objname="probe"/></sensor>
 </mujoco>"""
 
 
@@ -80,6 +82,7 @@ class StructOffsets(NamedTuple):
     nuser_jnt: int
     nnumeric: int
     nuserdata: int
+    nsensordata: int
     jnt_qposadr: int
     jnt_dofadr: int
     jnt_user: int
@@ -92,6 +95,7 @@ class StructOffsets(NamedTuple):
     qvel: int
     userdata: int
     qfrc_passive: int
+    sensordata: int
 
 
 def _ctype(t) -> type:

@@ -65,7 +65,7 @@ from cabsim.paths import MODELS_DIR
 from cabsim.rotations import rotate_world_to_local
 from cabsim.vehicle import creep, derailment
 from cabsim.vehicle.contact.wheelset import CONTACT_NUMERIC
-from cabsim.vehicle.contact_outputs import contact_outputs
+from cabsim.vehicle.contact_outputs import contact_outputs, recorded_outputs
 from cabsim.vehicle.drive import RAIL_BENDING_LENGTH, curve_geometry, drive_signals
 from cabsim.vehicle.equilibrium import newton
 from cabsim.vehicle.parameters import EP09, EP09Parameters
@@ -381,8 +381,8 @@ class Twin:
     def _assemble(self, inputs, drive, qpos, qvel, sensordata) -> TwinResult:
         n = qpos.shape[0]
         f, omega = self.seat_signal(sensordata, drive, slice(0, n))
-        q = self.vertical_forces(qpos, qvel, drive.ctrl)
-        contact = self.contact_outputs(qpos, qvel, drive.ctrl, q)
+        wheels = recorded_outputs(self, sensordata)  # the callback's values at the sample times
+        contact = self.contact_outputs(qpos, qvel, drive.ctrl, wheels["normal"], wheels)
         lateral = contact.pop("wheel_y")
         q = contact.pop("wheel_q")
         q0 = self.static_wheel_load
@@ -419,9 +419,9 @@ class Twin:
         """Return samples [a, b): time, distance and wheel loads Q only (what the wheel-lift test reads)."""
         from types import SimpleNamespace
 
-        qpos, qvel, _ = states
+        sens = states[2]
         return SimpleNamespace(time=np.asarray(inputs.time)[a:b], distance=np.asarray(inputs.distance)[a:b],
-                               wheel_q=self.vertical_forces(qpos[a:b], qvel[a:b], drive.ctrl[a:b]))
+                               wheel_q=recorded_outputs(self, sens[a:b])["normal"])
 
     def _derailment_before(self, inputs, drive: DriveSignals, states: tuple, k: int, cause=None) -> None:
         """Raise DerailmentError if samples [0, k) derailed (every criterion; the run kept up to the trip)."""
@@ -438,9 +438,9 @@ class Twin:
                          "static_wheel_load_n": self.static_wheel_load})
         return out
 
-    def contact_outputs(self, qpos, qvel, ctrl, normal) -> dict[str, np.ndarray]:
+    def contact_outputs(self, qpos, qvel, ctrl, normal, wheels=None) -> dict[str, np.ndarray]:
         """Wheel-rail outputs of the run (:func:`cabsim.vehicle.contact_outputs.contact_outputs`)."""
-        return contact_outputs(self, qpos, qvel, ctrl, normal)
+        return contact_outputs(self, qpos, qvel, ctrl, normal, wheels)
 
     def vertical_forces(self, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray) -> np.ndarray:
         """Vertical contact force on each wheel Q (N, 8) [N] from states and controls (order WHEELS).

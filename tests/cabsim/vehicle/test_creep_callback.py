@@ -148,8 +148,9 @@ def test_models_without_the_marker_are_left_alone(twin):
 
 def test_malformed_layout_is_named_and_never_runs_silently():
     xml = build_xml(EP09)
+    size = f'<size nuserdata="{creep.N_INPUTS + creep.N_OUTPUTS}"'
     bad = (xml.replace(' user="2 3"', "").replace(' user="5 6"', "")
-           .replace(f'<size nuserdata="{creep.N_INPUTS}"', '<size nuserdata="12"'))  # fmt: skip
+           .replace(size, '<size nuserdata="12"'))  # fmt: skip
     with pytest.raises(creep.CreepCallbackError) as err:
         Twin(mujoco.MjModel.from_xml_string(bad))
     assert "wheelset 3: 0 yaw joints" in str(err.value) and "nuserdata = 12" in str(err.value)
@@ -172,9 +173,10 @@ def test_struct_offsets_match_the_bindings(twin):
     o = offsets()
     m = twin.model
     d = mujoco.MjData(m)
-    for name in ("nq", "nv", "njnt", "nuser_jnt", "nnumeric", "nuserdata"):
+    for name in ("nq", "nv", "njnt", "nuser_jnt", "nnumeric", "nuserdata", "nsensordata"):
         assert ctypes.c_int64.from_address(m._address + getattr(o, name)).value == getattr(m, name)
-    for obj, names in ((m, ("jnt_dofadr", "jnt_user", "numeric_data")), (d, ("qpos", "qvel", "userdata"))):
+    for obj, names in ((m, ("jnt_dofadr", "jnt_user", "numeric_data")),
+                       (d, ("qpos", "qvel", "userdata", "sensordata"))):
         for name in names:
             ptr = ctypes.c_void_p.from_address(obj._address + getattr(o, name)).value
             assert ptr == getattr(obj, name).ctypes.data
