@@ -228,8 +228,9 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
     ok = ok and (out < 0 or (out + N_OUTPUTS <= userdata.size
                              and (out >= base + N_INPUTS or out + N_OUTPUTS <= base)))
     # joint ids: wheelset (lateral, yaw, bounce, roll) × 4 and the 8 sleepers, from the user fields
-    wsj = np.full((4, 4), -1)
-    sleeper = np.full(8, -1)
+    ids = np.full(24, -1)  # one allocation: wsj = ids[:16] (role-major), sleeper = ids[16:]
+    wsj = ids[:16].reshape((4, 4))
+    sleeper = ids[16:]
     if ok:
         for j in range(njnt):
             role, number = jnt_user[j * nuser], jnt_user[j * nuser + 1]
@@ -237,7 +238,7 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
                 wsj[int(role) - 1, int(number) - 1] = j
             elif role == ROLE_SLEEPER and 1.0 <= number <= 8.0:
                 sleeper[int(number) - 1] = j
-        ok = wsj.min() >= 0 and sleeper.min() >= 0
+        ok = ids.min() >= 0
     nonlinear = ok and userdata[base + _MODEL] == CONTACT_NONLINEAR
     if nonlinear:
         ok = contact.size > CONTACT_FIXED and contact[0] == CONTACT_LAYOUT_VERSION

@@ -79,6 +79,13 @@ class DriveSignals:
         """
         n = self.substeps
         u = self.ctrl[start:stop]
-        nxt = self.ctrl[np.minimum(np.arange(start + 1, stop + 1), self.ctrl.shape[0] - 1)]
-        frac = (np.arange(n) / n)[None, :, None]
-        return (u[:, None, :] + frac * (nxt - u)[:, None, :]).reshape(-1, u.shape[1])
+        last = self.ctrl.shape[0] - 1
+        nxt = self.ctrl[start + 1 : stop + 1]
+        if stop > last:  # u_N := u_{N-1}
+            nxt = np.concatenate([nxt, self.ctrl[last:]])
+        step = nxt - u
+        out = np.empty((u.shape[0], n, u.shape[1]))
+        for j in range(n):
+            np.multiply(step, j / n, out=out[:, j])
+            out[:, j] += u
+        return out.reshape(-1, u.shape[1])

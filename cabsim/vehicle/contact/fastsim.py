@@ -54,35 +54,56 @@ def fastsim(a: float, b: float, xi: float, eta: float, phi: float, c11: float, c
     """
     if normal_force <= 0.0 or a <= 0.0 or b <= 0.0:
         return 0.0, 0.0
-    l1 = 8.0 * a / (3.0 * shear_modulus * c11)
-    l2 = 8.0 * a / (3.0 * shear_modulus * c22)
-    l3 = math.pi * a * math.sqrt(a / b) / (4.0 * shear_modulus * c23)
-    p0 = 2.0 * normal_force / (math.pi * a * b)
-    dy = 2.0 * b / ny
+    # per unit length along x the adhesion increments ξ/L1 − φ y/L3 and η/L2 + φ x/L3, with
+    # 1/L1 = 3 G C11/(8a), 1/L2 = 3 G C22/(8a), 1/L3 = 4 G C23 √(b/a)/(π a); the bound μ p0 (1 − x²/a² −
+    # y²/b²), p0 = 2N/(π a b); a point slips where |p|² exceeds the bound squared (one square root per
+    # slipping element)
+    inv_a = 1.0 / a
+    inv_b = 1.0 / b
+    g = shear_modulus * inv_a
+    kx = 0.375 * g * c11 * xi
+    ky = 0.375 * g * c22 * eta
+    ks = (4.0 / math.pi) * g * c23 * math.sqrt(b * inv_a) * phi
+    bound0 = mu * (2.0 / math.pi) * normal_force * inv_a * inv_b
+    inv_a2 = inv_a * inv_a
+    dy = b * (2.0 / ny)
+    two_nx = 2.0 / nx
     fx = 0.0
     fy = 0.0
     for j in range(ny):
         y = -b + (j + 0.5) * dy
-        ay = a * math.sqrt(max(0.0, 1.0 - (y / b) ** 2))
+        yb = y * inv_b
+        rest = 1.0 - yb * yb
+        ay = a * math.sqrt(max(0.0, rest))
         if ay <= 0.0:
             continue
-        dx = 2.0 * ay / nx
+        dx = ay * two_nx
+        dpx = (kx - ks * y) * dx
+        kyd = ky * dx
+        ksd = ks * dx
+        half = 0.5 * dx
         px = 0.0
         py = 0.0
-        for i in range(nx):
-            x_mid = ay - (i + 0.5) * dx
+        sx = 0.0
+        sy = 0.0
+        # the strip's trailing element ends on the ellipse's edge, where the bound is 0: it carries no
+        # traction (exactly, whatever the creepage), so the strip's sum stops before it; every other
+        # element ends inside the ellipse (bound > 0)
+        for i in range(nx - 1):
             x_back = ay - (i + 1.0) * dx
-            px -= (xi / l1 - phi * y / l3) * dx
-            py -= (eta / l2 + phi * x_mid / l3) * dx
-            bound = mu * p0 * max(0.0, 1.0 - (x_back / a) ** 2 - (y / b) ** 2)
-            magnitude = math.sqrt(px * px + py * py)
-            if magnitude > bound:
-                scale = bound / magnitude if magnitude > 0.0 else 0.0
+            px -= dpx
+            py -= kyd + ksd * (x_back + half)
+            bound = bound0 * (rest - x_back * x_back * inv_a2)
+            square = px * px + py * py
+            if square > bound * bound:
+                scale = bound / math.sqrt(square)
                 px *= scale
                 py *= scale
-            fx += px * dx * dy
-            fy += py * dx * dy
-    return fx, fy
+            sx += px
+            sy += py
+        fx += sx * dx
+        fy += sy * dx
+    return fx * dy, fy * dy
 
 
 def fastsim_forces(a: float, b: float, xi: float, eta: float, phi: float,

@@ -25,8 +25,6 @@ lateral rail stiffness k_r N/m, packed table (:func:`cabsim.vehicle.contact.tabl
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
@@ -91,9 +89,11 @@ def wheelset_contact(numeric, r0, b0, vmin, y, yd, psi, psid, yl, yr, yrate, v, 
         fy += sigma * out[1]
         fz += out[2]
         for p in range(2):
-            normal, angle, arm, radius = out[3 + p], out[5 + p], out[7 + p], out[9 + p]
+            normal, arm, radius = out[3 + p], out[7 + p], out[9 + p]
+            if normal <= 0.0:  # no load: no force, no moment
+                continue
             fs, fx = out[11 + p], out[13 + p]
-            sg, cg = math.sin(angle), math.cos(angle)
+            sg, cg = out[18 + p], out[20 + p]
             mx += sigma * ((arm - b0) * normal * cg + arm * fs * sg + radius * (fs * cg - normal * sg))
             mz -= sigma * arm * fx
     return fy, fz, mx, mz

@@ -65,14 +65,15 @@ from cabsim.vehicle.contact.fastsim import fastsim
 from cabsim.vehicle.contact.tables import FIELDS, HEADER, NO_CONTACT, ROW
 
 NF = len(FIELDS)
-#: Output slots of :func:`wheel_forces` (per wheel), in order.
+#: Output slots of :func:`wheel_forces` (per wheel), in order; sin_* and cos_*: of the contact angle of
+#: a loaded point (0 where the point carries no load).
 OUT = ("fx", "f_out", "f_up", "n_tread", "n_flange", "angle_tread", "angle_flange", "arm_tread",
        "arm_flange", "radius_tread", "radius_flange", "fs_tread", "fs_flange", "fx_tread", "fx_flange",
-       "roll", "ratio_max", "rail_shift")
+       "roll", "ratio_max", "rail_shift", "sin_tread", "sin_flange", "cos_tread", "cos_flange")
 NOUT = len(OUT)
 NEWTON_STEPS = 30  # upper bound; converges to 1e-12 relative in 4-8
-RAIL_STEPS = 10  # upper bound of the rail-deflection iteration
-RAIL_TOLERANCE = 1e-7  # [m] on the shift relative to the deflected rail (k_r × 1e-7 m = 3 N)
+RAIL_STEPS = 10  # upper bound of the rail-deflection iteration (3-4 steps on the tread)
+RAIL_TOLERANCE = 1e-9  # [m] on the shift relative to the deflected rail (k_r × 1e-9 m = 0.03 N)
 #: [m] gap difference beyond which the higher point cannot touch (a Hertz approach of 1 mm would need
 #: ≈ 3 MN on a wheel)
 CLEAR_GAP = 1e-3
@@ -108,12 +109,14 @@ def split_normal(table, lo, w, load):
     """Return the normal forces (N_tread, N_flange) [N] carrying the vertical load Q [N] (module doc)."""
     if load <= 0.0:
         return 0.0, 0.0
-    g0, c0, k0 = field(table, lo, w, 0), math.cos(field(table, lo, w, 2)), field(table, lo, w, 4)
-    g1, c1, k1 = field(table, lo, w, NF), math.cos(field(table, lo, w, NF + 2)), field(table, lo, w, NF + 4)
+    g0, g1 = field(table, lo, w, 0), field(table, lo, w, NF)
     # start from the right: the lower point alone carrying Q (its approach over-estimates δ); if the
     # other point stays clear at that approach, it is the solution
     if abs(g1 - g0) >= CLEAR_GAP:  # the other point far out of reach: no approach to solve for
-        return (load / c0, 0.0) if g0 < g1 else (0.0, load / c1)
+        return (load / math.cos(field(table, lo, w, 2)), 0.0) if g0 < g1 else \
+            (0.0, load / math.cos(field(table, lo, w, NF + 2)))
+    c0, k0 = math.cos(field(table, lo, w, 2)), field(table, lo, w, 4)
+    c1, k1 = math.cos(field(table, lo, w, NF + 2)), field(table, lo, w, NF + 4)
     if g0 <= g1:
         delta = g0 + (load / (k0 * c0**2.5)) ** (2.0 / 3.0)
         if delta <= g1:
@@ -147,33 +150,49 @@ def split_normal(table, lo, w, load):
 @numba.njit(cache=True)
 def inward_force(table, shift, load):
     """Return G = Σ N_i sin γ_i [N]: the normal forces' push of the rail on the wheel towards the centre."""
+    if load <= 0.0:
+        return 0.0
     lo, w = row_position(table, shift)
+    g0, g1 = field(table, lo, w, 0), field(table, lo, w, NF)
+    if abs(g1 - g0) >= CLEAR_GAP:  # one point carries Q (split_normal): N sin γ = Q tan γ
+        return load * math.tan(field(table, lo, w, 2 if g0 < g1 else NF + 2))
     n0, n1 = split_normal(table, lo, w, load)
-    return n0 * math.sin(field(table, lo, w, 2)) + n1 * math.sin(field(table, lo, w, NF + 2))
+    g = n0 * math.sin(field(table, lo, w, 2)) if n0 > 0.0 else 0.0
+    return g + n1 * math.sin(field(table, lo, w, NF + 2)) if n1 > 0.0 else g
 
 
 @numba.njit(cache=True)
 def rail_shift(table, shift, load, rail_stiffness):
     """Shift d_e [m] of the wheel relative to its laterally deflected rail (module docstring).
 
-    Solves d_e = d − G(d_e)/k_r by the Illinois variant of regula falsi on [d − 3 Q/k_r, d] (G ≤ 3 Q:
-    contact angles below 71.5°) to RAIL_TOLERANCE; k_r ≤ 0: rigid rail, d_e = d.
+    Solves h(d_e) = d_e − d + G(d_e)/k_r = 0 by the Illinois variant of regula falsi to RAIL_TOLERANCE
+    on h or on the bracket's width, in at most RAIL_STEPS steps. Bracket: [d − G(d)/k_r, d], the
+    fixed-point step's interval (h ≤ 0 at its left end wherever G does not decrease towards the rail);
+    otherwise [d − 3 Q/k_r, d] (G ≤ 3 Q: contact angles below 71.5°). k_r ≤ 0: rigid rail, d_e = d.
+    Known limit: with the wheel pressed onto the flange flank (shift d beyond ≈ 6.5 mm, h' up to ≈ 100)
+    the steps can run out first (residual up to 1 mm of deflection, in states past derailment).
     """
     if rail_stiffness <= 0.0 or load <= 0.0:
         return shift
     g_hi = inward_force(table, shift, load) / rail_stiffness
     if g_hi <= 0.0:
         return shift
-    lo, hi = shift - 3.0 * load / rail_stiffness, shift
-    h_lo = lo - shift + inward_force(table, lo, load) / rail_stiffness
+    lo, hi = shift - g_hi, shift
+    h_lo = inward_force(table, lo, load) / rail_stiffness - g_hi
     h_hi = g_hi
-    if h_lo >= 0.0:
+    if abs(h_lo) <= RAIL_TOLERANCE:
         return lo
+    if h_lo > 0.0:
+        lo = shift - 3.0 * load / rail_stiffness
+        h_lo = lo - shift + inward_force(table, lo, load) / rail_stiffness
+        if h_lo >= 0.0:
+            return lo
     side = 0
     for _ in range(RAIL_STEPS):
-        if h_hi - h_lo <= 0.0 or hi - lo <= RAIL_TOLERANCE:
+        width = hi - lo
+        if h_hi - h_lo <= 0.0 or width <= RAIL_TOLERANCE:
             break
-        x = hi - h_hi * (hi - lo) / (h_hi - h_lo)
+        x = hi - h_hi * width / (h_hi - h_lo)
         h = x - shift + inward_force(table, x, load) / rail_stiffness
         if abs(h) <= RAIL_TOLERANCE:
             return x
@@ -214,9 +233,12 @@ def wheel_forces(table, shift, load, speed, rolling_rate, yaw_rate, slip_out, ya
         radius = field(table, lo, w, base + 1)
         angle = field(table, lo, w, base + 2)
         arm = field(table, lo, w, base + 3)
-        sg, cg = math.sin(angle), math.cos(angle)
         px = 0.0
         ps = 0.0
+        sg = 0.0
+        cg = 0.0
+        if normal > 0.0:
+            sg, cg = math.sin(angle), math.cos(angle)
         if normal > 0.0 and field(table, lo, w, base) < NO_CONTACT:
             scale = normal ** (1.0 / 3.0)
             a = field(table, lo, w, base + 5) * scale
@@ -228,15 +250,19 @@ def wheel_forces(table, shift, load, speed, rolling_rate, yaw_rate, slip_out, ya
                              field(table, lo, w, base + 9), g_mod, mu, normal, nx, ny)
             r = math.sqrt(px * px + ps * ps) / (mu * normal) if mu > 0.0 else 0.0
             ratio = max(ratio, r)
-        fx += px
-        f_out += ps * cg - normal * sg
-        f_up += ps * sg
+            fx += px
+            f_out += ps * cg - normal * sg
+            f_up += ps * sg
+        elif normal > 0.0:  # loaded, outside the table's points (never with a packed table): no FASTSIM
+            f_out -= normal * sg
         out[3 + p] = normal
         out[5 + p] = angle
         out[7 + p] = arm
         out[9 + p] = radius
         out[11 + p] = ps
         out[13 + p] = px
+        out[18 + p] = sg
+        out[20 + p] = cg
     out[0] = fx
     out[1] = f_out
     out[2] = f_up

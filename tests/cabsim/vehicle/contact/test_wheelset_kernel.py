@@ -26,7 +26,10 @@ from cabsim.vehicle.contact.fastsim import fastsim
 from cabsim.vehicle.contact.figure import read_reference
 from cabsim.vehicle.contact.tables import FIELDS, NO_CONTACT, pack, wheel_table
 from cabsim.vehicle.contact.wheelset_kernel import (
+    RAIL_TOLERANCE,
     interpolate_row,
+    inward_force,
+    rail_shift,
     row_position,
     split_normal,
     wheel_forces_dict,
@@ -178,3 +181,31 @@ def test_wheelset_forces_mirror_and_restore() -> None:
         np.testing.assert_allclose(right[[0, 2, 3]], -left[[0, 2, 3]], rtol=1e-9, atol=1e-6)
         assert right[0] < 0.0  # F_y: back towards the centre (the left wheel's contact angle grows)
         assert right[3] < 0.0  # M_yaw: the left wheel on the larger radius is pushed forward, steering right
+
+
+def test_rail_deflection_solves_the_spring_balance(table) -> None:
+    """d_e = d − G(d_e)/k_r to RAIL_TOLERANCE on h, and the root a bisection on [d − 3 Q/k_r, d] to 1e-13 m
+    finds within that tolerance (h' ≥ 1 where G does not decrease: |Δd_e| ≤ |h|), at shifts up to 6.5 mm
+    (tread and flange-root contacts, the flange flank's first touch). Beyond, on the near-vertical flank,
+    the regula falsi's RAIL_STEPS may run out first (the kernel's known limit): residuals there are
+    reported, not bounded."""
+    flat = pack(table)
+    k_r = 3e7  # [N/m] the twin's lateral rail stiffness
+    rng = np.random.default_rng(3)
+    flanged = 0
+    for _ in range(300):
+        d, load = rng.uniform(-0.012, 0.0065), rng.uniform(2e4, 2e5)
+        d_e = rail_shift(flat, d, load, k_r)
+
+        def h(x, d=d, load=load):
+            return x - d + inward_force(flat, x, load) / k_r
+
+        assert abs(h(d_e)) <= RAIL_TOLERANCE
+        lo, hi = d - 3.0 * load / k_r, d
+        assert h(lo) < 0.0 <= h(hi)
+        while hi - lo > 1e-13:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if h(mid) < 0.0 else (lo, mid)
+        assert d_e == pytest.approx(0.5 * (lo + hi), abs=RAIL_TOLERANCE)
+        flanged += split_normal(flat, *row_position(flat, d_e), load)[1] > 0.0
+    assert flanged > 10  # flange (two-point) contacts are among the solved states
