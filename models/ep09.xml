@@ -20,9 +20,15 @@
   nu=0.28), C33=1.010; conicity 0.15) and flange contact are computed each step by
   cabsim/vehicle/creep.py (passive-force callback) from the state, the custom numeric cabsim_creep, the
   joint user fields and the per-step inputs in userdata (layout: models/README.md, inputs).
-  Inputs: rail heights and their rates, lateral rail positions, speed and curvature are userdata; the
-  inertial loads of the moving, canted frame are qfrc_applied (mass x load per unit mass on the vehicle's
-  slide joints, -inertia x d(omega_F)/dt on its hinges; none on the track masses, which stay in place).
+  Traction and braking: each wheelset spins about its axle (its spin hinge: the deviation from rolling at
+  the frame's speed; wheelset 350 + drive 450 kg m2); the speed
+  profile's effort plus a speed controller on the carbody's longitudinal deviation, under a wheel-slip
+  control, is a torque on each axle reacting on its bogie frame (cabsim/vehicle/wheel_rail/traction.py,
+  custom numeric cabsim_drive); the longitudinal creep forces act on the wheelsets' x slides.
+  Inputs: rail heights and their rates, lateral rail positions, speed, curvature, friction and the
+  speed profile's effort are userdata; the inertial loads of the moving, canted frame are qfrc_applied
+  (mass x load per unit mass on the vehicle's slide joints, -inertia x d(omega_F)/dt on its hinges and,
+  on the spin hinges, -J (dv/dt / r0 + d(omega_F,y)/dt); none on the track masses, which stay in place).
 -->
 <mujoco model="ep09">
   <compiler angle="radian" autolimits="true"/>
@@ -35,8 +41,9 @@
        Contacts are not used: wheel-rail contact is the passive-force callback. -->
   <!-- userdata: per-step inputs of the callback, then the wheel outputs it writes each step (copied into
        the user sensor cabsim_wheel_outputs); joint user: (role, number): 1 lateral / 2 yaw / 3 bounce /
-       4 roll of wheelset number, 5 sleeper of wheel number (1-8: 1_left, 1_right, ..., 4_right) -->
-  <size nuserdata="115" nuser_jnt="2"/>
+       4 roll / 6 spin / 7 longitudinal of wheelset number, 5 sleeper of wheel number (1-8: 1_left,
+       1_right, ..., 4_right), 8 the carbody's longitudinal slide (1), 9 pitch of bogie number -->
+  <size nuserdata="116" nuser_jnt="2"/>
 
   <custom>
     <!-- [layout version, f11 N, f22 N, f23 N m, f33 N m2, conicity, r0 m, b0 m, K_gy N/m, k_f N/m,
@@ -50,10 +57,10 @@
          z_rail_rate_1_left z_rail_rate_1_right z_rail_rate_2_left z_rail_rate_2_right
          z_rail_rate_3_left z_rail_rate_3_right z_rail_rate_4_left z_rail_rate_4_right contact_model
          friction_1_left friction_1_right friction_2_left friction_2_right friction_3_left
-         friction_3_right friction_4_left friction_4_right
+         friction_3_right friction_4_left friction_4_right traction_force
          from the outputs' address, per wheel (1_left, 1_right, ..., 4_right):
          normal fx f_out f_up n_tread n_flange angle_tread angle_flange ratio_max -->
-    <numeric name="cabsim_creep" data="3.0 17247115.612375535 16064426.988337228 51977.5790152683 155.66899720158273 0.15 0.625 0.75 40942.76374999999 30000000.0 0.007 10.0 101082088531.69348 0.00010083902509616781 102356.90937499999 65000000.0 75000.0 0.0 43.0 0.0"/>
+    <numeric name="cabsim_creep" data="3.0 17247115.612375535 16064426.988337228 51977.5790152683 155.66899720158273 0.15 0.625 0.75 40942.76374999999 30000000.0 0.007 10.0 101082088531.69348 0.00010083902509616781 102356.90937499999 65000000.0 75000.0 0.0 44.0 0.0"/>
     <!-- profile contact (cabsim/vehicle/contact/wheelset.py): [version, FASTSIM nx, ny, lateral rail
          stiffness N/m per wheel, table of the S1002
          wheel on the UIC60 1:40 rail (cabsim/vehicle/contact/tables.py): rows, first shift m, step m,
@@ -726,6 +733,9 @@
       0.009314402382 3.281584343e-06 11.83235366 13.11210235 14.9449323 0 0.6508780805 0.5666958868
       0.7114265367 6.064034725e+10 0.0002769638387 1.537275297e-05 11.83235366 13.11210235 14.9449323
       -0.01474283967"/>
+    <!-- drive (cabsim/vehicle/wheel_rail/traction.py): [version, speed control k_x N/m, k_v N s/m,
+         correction limit N, slip control start, end] -->
+    <numeric name="cabsim_drive" data="1.0 36198.550669787415 115223.56543718213 27507.6 0.05 0.15"/>
   </custom>
 
   <option timestep="0.0005" integrator="Euler" gravity="0 0 -9.80665">
@@ -788,7 +798,7 @@
     <!-- the world is the track frame moving with the vehicle; bodies sit at their centres of mass -->
     <body name="carbody" pos="0 0 1.75">
       <inertial pos="0 0 0" mass="56900" diaginertia="80000 1.1e+06 1.05e+06"/>
-      <joint name="carbody_x" type="slide" axis="1 0 0"/>
+      <joint name="carbody_x" type="slide" axis="1 0 0" user="8 1"/>
       <joint name="carbody_y" type="slide" axis="0 1 0"/>
       <joint name="carbody_z" type="slide" axis="0 0 1"/>
       <joint name="carbody_roll" type="hinge" axis="1 0 0"/>
@@ -799,58 +809,68 @@
     </body>
     <body name="bogie_1" pos="3.985 0 0.75">
       <inertial pos="0 0 0" mass="8500" diaginertia="5500 9400 13000"/>
+      <joint name="bogie_1_x" type="slide" axis="1 0 0"/>
       <joint name="bogie_1_y" type="slide" axis="0 1 0"/>
       <joint name="bogie_1_z" type="slide" axis="0 0 1"/>
       <joint name="bogie_1_roll" type="hinge" axis="1 0 0"/>
-      <joint name="bogie_1_pitch" type="hinge" axis="0 1 0"/>
+      <joint name="bogie_1_pitch" type="hinge" axis="0 1 0" user="9 1"/>
       <joint name="bogie_1_yaw" type="hinge" axis="0 0 1"/>
       <geom name="bogie_1_frame" class="visual" type="box" size="2.2 1.1 0.25"/>
     </body>
     <body name="bogie_2" pos="-3.985 0 0.75">
       <inertial pos="0 0 0" mass="8500" diaginertia="5500 9400 13000"/>
+      <joint name="bogie_2_x" type="slide" axis="1 0 0"/>
       <joint name="bogie_2_y" type="slide" axis="0 1 0"/>
       <joint name="bogie_2_z" type="slide" axis="0 0 1"/>
       <joint name="bogie_2_roll" type="hinge" axis="1 0 0"/>
-      <joint name="bogie_2_pitch" type="hinge" axis="0 1 0"/>
+      <joint name="bogie_2_pitch" type="hinge" axis="0 1 0" user="9 2"/>
       <joint name="bogie_2_yaw" type="hinge" axis="0 0 1"/>
       <geom name="bogie_2_frame" class="visual" type="box" size="2.2 1.1 0.25"/>
     </body>
     <body name="wheelset_1" pos="5.585 0 0.625">
-      <inertial pos="0 0 0" mass="2400" diaginertia="1200 350 1200"/>
+      <inertial pos="0 0 0" mass="2400" diaginertia="1200 800 1200"/>
+      <joint name="wheelset_1_x" type="slide" axis="1 0 0" user="7 1"/>
       <joint name="wheelset_1_y" type="slide" axis="0 1 0" user="1 1"/>
       <joint name="wheelset_1_z" type="slide" axis="0 0 1" user="3 1"/>
       <joint name="wheelset_1_roll" type="hinge" axis="1 0 0" user="4 1"/>
       <joint name="wheelset_1_yaw" type="hinge" axis="0 0 1" user="2 1"/>
+      <joint name="wheelset_1_spin" type="hinge" axis="0 1 0" user="6 1"/>
       <geom name="wheelset_1_axle" class="visual" type="cylinder" size="0.1 0.85" zaxis="0 1 0"/>
       <geom name="wheelset_1_wheel_left" class="visual" type="cylinder" size="0.625 0.07" pos="0 0.75 0" zaxis="0 1 0"/>
       <geom name="wheelset_1_wheel_right" class="visual" type="cylinder" size="0.625 0.07" pos="0 -0.75 0" zaxis="0 1 0"/>
     </body>
     <body name="wheelset_2" pos="2.385 0 0.625">
-      <inertial pos="0 0 0" mass="2400" diaginertia="1200 350 1200"/>
+      <inertial pos="0 0 0" mass="2400" diaginertia="1200 800 1200"/>
+      <joint name="wheelset_2_x" type="slide" axis="1 0 0" user="7 2"/>
       <joint name="wheelset_2_y" type="slide" axis="0 1 0" user="1 2"/>
       <joint name="wheelset_2_z" type="slide" axis="0 0 1" user="3 2"/>
       <joint name="wheelset_2_roll" type="hinge" axis="1 0 0" user="4 2"/>
       <joint name="wheelset_2_yaw" type="hinge" axis="0 0 1" user="2 2"/>
+      <joint name="wheelset_2_spin" type="hinge" axis="0 1 0" user="6 2"/>
       <geom name="wheelset_2_axle" class="visual" type="cylinder" size="0.1 0.85" zaxis="0 1 0"/>
       <geom name="wheelset_2_wheel_left" class="visual" type="cylinder" size="0.625 0.07" pos="0 0.75 0" zaxis="0 1 0"/>
       <geom name="wheelset_2_wheel_right" class="visual" type="cylinder" size="0.625 0.07" pos="0 -0.75 0" zaxis="0 1 0"/>
     </body>
     <body name="wheelset_3" pos="-2.385 0 0.625">
-      <inertial pos="0 0 0" mass="2400" diaginertia="1200 350 1200"/>
+      <inertial pos="0 0 0" mass="2400" diaginertia="1200 800 1200"/>
+      <joint name="wheelset_3_x" type="slide" axis="1 0 0" user="7 3"/>
       <joint name="wheelset_3_y" type="slide" axis="0 1 0" user="1 3"/>
       <joint name="wheelset_3_z" type="slide" axis="0 0 1" user="3 3"/>
       <joint name="wheelset_3_roll" type="hinge" axis="1 0 0" user="4 3"/>
       <joint name="wheelset_3_yaw" type="hinge" axis="0 0 1" user="2 3"/>
+      <joint name="wheelset_3_spin" type="hinge" axis="0 1 0" user="6 3"/>
       <geom name="wheelset_3_axle" class="visual" type="cylinder" size="0.1 0.85" zaxis="0 1 0"/>
       <geom name="wheelset_3_wheel_left" class="visual" type="cylinder" size="0.625 0.07" pos="0 0.75 0" zaxis="0 1 0"/>
       <geom name="wheelset_3_wheel_right" class="visual" type="cylinder" size="0.625 0.07" pos="0 -0.75 0" zaxis="0 1 0"/>
     </body>
     <body name="wheelset_4" pos="-5.585 0 0.625">
-      <inertial pos="0 0 0" mass="2400" diaginertia="1200 350 1200"/>
+      <inertial pos="0 0 0" mass="2400" diaginertia="1200 800 1200"/>
+      <joint name="wheelset_4_x" type="slide" axis="1 0 0" user="7 4"/>
       <joint name="wheelset_4_y" type="slide" axis="0 1 0" user="1 4"/>
       <joint name="wheelset_4_z" type="slide" axis="0 0 1" user="3 4"/>
       <joint name="wheelset_4_roll" type="hinge" axis="1 0 0" user="4 4"/>
       <joint name="wheelset_4_yaw" type="hinge" axis="0 0 1" user="2 4"/>
+      <joint name="wheelset_4_spin" type="hinge" axis="0 1 0" user="6 4"/>
       <geom name="wheelset_4_axle" class="visual" type="cylinder" size="0.1 0.85" zaxis="0 1 0"/>
       <geom name="wheelset_4_wheel_left" class="visual" type="cylinder" size="0.625 0.07" pos="0 0.75 0" zaxis="0 1 0"/>
       <geom name="wheelset_4_wheel_right" class="visual" type="cylinder" size="0.625 0.07" pos="0 -0.75 0" zaxis="0 1 0"/>
@@ -942,6 +962,7 @@
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-0.7"/>
       <joint joint="carbody_yaw" coef="-1"/>
+      <joint joint="bogie_1_x" coef="-1"/>
       <joint joint="bogie_1_pitch" coef="-0.3"/>
       <joint joint="bogie_1_yaw" coef="1"/>
     </fixed>
@@ -963,6 +984,7 @@
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-0.7"/>
       <joint joint="carbody_yaw" coef="-1.3"/>
+      <joint joint="bogie_1_x" coef="-1"/>
       <joint joint="bogie_1_pitch" coef="-0.3"/>
       <joint joint="bogie_1_yaw" coef="1.3"/>
     </fixed>
@@ -970,6 +992,7 @@
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-0.7"/>
       <joint joint="carbody_yaw" coef="1"/>
+      <joint joint="bogie_1_x" coef="-1"/>
       <joint joint="bogie_1_pitch" coef="-0.3"/>
       <joint joint="bogie_1_yaw" coef="-1"/>
     </fixed>
@@ -991,12 +1014,14 @@
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-0.7"/>
       <joint joint="carbody_yaw" coef="1.3"/>
+      <joint joint="bogie_1_x" coef="-1"/>
       <joint joint="bogie_1_pitch" coef="-0.3"/>
       <joint joint="bogie_1_yaw" coef="-1.3"/>
     </fixed>
     <fixed name="traction_link_1" class="traction_link">
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-1.15"/>
+      <joint joint="bogie_1_x" coef="-1"/>
       <joint joint="bogie_1_pitch" coef="0.15"/>
     </fixed>
     <fixed name="lateral_bumpstop_1" class="lateral_bumpstop">
@@ -1010,6 +1035,7 @@
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-0.7"/>
       <joint joint="carbody_yaw" coef="-1"/>
+      <joint joint="bogie_2_x" coef="-1"/>
       <joint joint="bogie_2_pitch" coef="-0.3"/>
       <joint joint="bogie_2_yaw" coef="1"/>
     </fixed>
@@ -1031,6 +1057,7 @@
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-0.7"/>
       <joint joint="carbody_yaw" coef="-1.3"/>
+      <joint joint="bogie_2_x" coef="-1"/>
       <joint joint="bogie_2_pitch" coef="-0.3"/>
       <joint joint="bogie_2_yaw" coef="1.3"/>
     </fixed>
@@ -1038,6 +1065,7 @@
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-0.7"/>
       <joint joint="carbody_yaw" coef="1"/>
+      <joint joint="bogie_2_x" coef="-1"/>
       <joint joint="bogie_2_pitch" coef="-0.3"/>
       <joint joint="bogie_2_yaw" coef="-1"/>
     </fixed>
@@ -1059,12 +1087,14 @@
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-0.7"/>
       <joint joint="carbody_yaw" coef="1.3"/>
+      <joint joint="bogie_2_x" coef="-1"/>
       <joint joint="bogie_2_pitch" coef="-0.3"/>
       <joint joint="bogie_2_yaw" coef="-1.3"/>
     </fixed>
     <fixed name="traction_link_2" class="traction_link">
       <joint joint="carbody_x" coef="1"/>
       <joint joint="carbody_pitch" coef="-1.15"/>
+      <joint joint="bogie_2_x" coef="-1"/>
       <joint joint="bogie_2_pitch" coef="0.15"/>
     </fixed>
     <fixed name="lateral_bumpstop_2" class="lateral_bumpstop">
@@ -1075,8 +1105,10 @@
       <joint joint="bogie_2_roll" coef="0.3"/>
     </fixed>
     <fixed name="primary_1_left_x" class="primary_x">
+      <joint joint="bogie_1_x" coef="1"/>
       <joint joint="bogie_1_pitch" coef="-0.05"/>
       <joint joint="bogie_1_yaw" coef="-1"/>
+      <joint joint="wheelset_1_x" coef="-1"/>
       <joint joint="wheelset_1_yaw" coef="1"/>
     </fixed>
     <fixed name="primary_1_left_y" class="primary_y">
@@ -1094,8 +1126,10 @@
       <joint joint="wheelset_1_roll" coef="-1"/>
     </fixed>
     <fixed name="primary_1_right_x" class="primary_x">
+      <joint joint="bogie_1_x" coef="1"/>
       <joint joint="bogie_1_pitch" coef="-0.05"/>
       <joint joint="bogie_1_yaw" coef="1"/>
+      <joint joint="wheelset_1_x" coef="-1"/>
       <joint joint="wheelset_1_yaw" coef="-1"/>
     </fixed>
     <fixed name="primary_1_right_y" class="primary_y">
@@ -1113,8 +1147,10 @@
       <joint joint="wheelset_1_roll" coef="1"/>
     </fixed>
     <fixed name="primary_2_left_x" class="primary_x">
+      <joint joint="bogie_1_x" coef="1"/>
       <joint joint="bogie_1_pitch" coef="-0.05"/>
       <joint joint="bogie_1_yaw" coef="-1"/>
+      <joint joint="wheelset_2_x" coef="-1"/>
       <joint joint="wheelset_2_yaw" coef="1"/>
     </fixed>
     <fixed name="primary_2_left_y" class="primary_y">
@@ -1132,8 +1168,10 @@
       <joint joint="wheelset_2_roll" coef="-1"/>
     </fixed>
     <fixed name="primary_2_right_x" class="primary_x">
+      <joint joint="bogie_1_x" coef="1"/>
       <joint joint="bogie_1_pitch" coef="-0.05"/>
       <joint joint="bogie_1_yaw" coef="1"/>
+      <joint joint="wheelset_2_x" coef="-1"/>
       <joint joint="wheelset_2_yaw" coef="-1"/>
     </fixed>
     <fixed name="primary_2_right_y" class="primary_y">
@@ -1151,8 +1189,10 @@
       <joint joint="wheelset_2_roll" coef="1"/>
     </fixed>
     <fixed name="primary_3_left_x" class="primary_x">
+      <joint joint="bogie_2_x" coef="1"/>
       <joint joint="bogie_2_pitch" coef="-0.05"/>
       <joint joint="bogie_2_yaw" coef="-1"/>
+      <joint joint="wheelset_3_x" coef="-1"/>
       <joint joint="wheelset_3_yaw" coef="1"/>
     </fixed>
     <fixed name="primary_3_left_y" class="primary_y">
@@ -1170,8 +1210,10 @@
       <joint joint="wheelset_3_roll" coef="-1"/>
     </fixed>
     <fixed name="primary_3_right_x" class="primary_x">
+      <joint joint="bogie_2_x" coef="1"/>
       <joint joint="bogie_2_pitch" coef="-0.05"/>
       <joint joint="bogie_2_yaw" coef="1"/>
+      <joint joint="wheelset_3_x" coef="-1"/>
       <joint joint="wheelset_3_yaw" coef="-1"/>
     </fixed>
     <fixed name="primary_3_right_y" class="primary_y">
@@ -1189,8 +1231,10 @@
       <joint joint="wheelset_3_roll" coef="1"/>
     </fixed>
     <fixed name="primary_4_left_x" class="primary_x">
+      <joint joint="bogie_2_x" coef="1"/>
       <joint joint="bogie_2_pitch" coef="-0.05"/>
       <joint joint="bogie_2_yaw" coef="-1"/>
+      <joint joint="wheelset_4_x" coef="-1"/>
       <joint joint="wheelset_4_yaw" coef="1"/>
     </fixed>
     <fixed name="primary_4_left_y" class="primary_y">
@@ -1208,8 +1252,10 @@
       <joint joint="wheelset_4_roll" coef="-1"/>
     </fixed>
     <fixed name="primary_4_right_x" class="primary_x">
+      <joint joint="bogie_2_x" coef="1"/>
       <joint joint="bogie_2_pitch" coef="-0.05"/>
       <joint joint="bogie_2_yaw" coef="1"/>
+      <joint joint="wheelset_4_x" coef="-1"/>
       <joint joint="wheelset_4_yaw" coef="-1"/>
     </fixed>
     <fixed name="primary_4_right_y" class="primary_y">
@@ -1294,6 +1340,6 @@
 
   <keyframe>
     <!-- static equilibrium on straight level track: all preloads are in the tendon spring lengths -->
-    <key name="home" qpos="0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0"/>
+    <key name="home" qpos="0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0"/>
   </keyframe>
 </mujoco>

@@ -31,6 +31,7 @@ _TWIN_SCALARS = (
     ("speed", "twin.speed", "m/s"),
     ("curvature", "twin.curvature", "1/m"),
     ("cant_angle", "twin.cant_angle", "rad"),
+    ("longitudinal_deviation", "twin.longitudinal_deviation", "m"),
 )
 # (attribute, column stem, per-column names, unit) of (N, k) arrays.
 _TWIN_MATRICES = (
@@ -46,6 +47,8 @@ _TWIN_MATRICES = (
     ("wheel_flange", "twin.wheel_flange", WHEEL_NAMES, "1"),
     ("wheel_friction", "twin.wheel_friction", WHEEL_NAMES, "1"),
     ("wheelset_lateral", "twin.wheelset_lateral", AXLE_NAMES, "m"),
+    ("wheelset_slip", "twin.wheelset_slip", AXLE_NAMES, "1"),
+    ("wheelset_drive_force", "twin.wheelset_drive_force", AXLE_NAMES, "N"),
 )
 _POSE_UNITS = {
     "pose": ("m", "m", "m", "rad", "rad", "rad"),

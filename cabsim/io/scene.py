@@ -118,9 +118,11 @@ def build_scene(models_dir: Path = MODELS_DIR) -> mujoco.MjSpec:
     for name, child in children.items():
         frame = scene.worldbody.add_frame(name=f"{name}_place", pos=places[name])
         scene.attach(child, frame=frame, prefix=f"{name}/")
-    # the twin's wheel-rail callback acts on a model whose numeric is named CREEP_NUMERIC (its marker):
-    # unprefixed, the ep09 part of the scene stands on its rails and moves as ep09.xml alone
-    scene.numeric(f"ep09/{creep.CREEP_NUMERIC}").name = creep.CREEP_NUMERIC
+    # the twin's wheel-rail callback acts on a model whose numeric is named CREEP_NUMERIC (its marker) and
+    # reads the contact and drive numerics by name: unprefixed, the ep09 part of the scene stands on its
+    # rails and moves as ep09.xml alone
+    for name in creep.CALLBACK_NUMERICS:
+        scene.numeric(f"ep09/{name}").name = name
     return scene
 
 

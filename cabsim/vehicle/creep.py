@@ -13,7 +13,10 @@ Every step, MuJoCo's passive-force callback ``mjcb_passive`` adds to ``qfrc_pass
    :data:`CONTACT_NONLINEAR` the profile contact (S1002 / UIC60 geometry tables, Hertz split between tread
    and flange point, FASTSIM bounded by each wheel's friction input μ:
    :func:`cabsim.vehicle.contact.wheelset.wheelset_contact`): lateral and vertical force, roll and yaw
-   moment of the wheelset.
+   moment of the wheelset; with either model the longitudinal creep force on the wheelset's x slide and
+   its moment about the axle on its spin hinge;
+3. the drive's torque about the axle (speed profile's effort, speed control, wheel-slip control:
+   :mod:`cabsim.vehicle.wheel_rail.traction`), its reaction on the bogie frame's pitch hinge.
 
 Everything the callback needs is in the model and the data, so it acts on every ``MjData`` of a model
 that carries the creep marker (no registration) and leaves other models alone:
@@ -22,10 +25,13 @@ that carries the creep marker (no registration) and leaves other models alone:
   f23, f33, λ, r0, b0, K_gy, k_f, c, v_min, C_H, δ0, Q0, k_p, c_p, userdata address of the inputs,
   userdata address of the outputs, sensordata address of the output sensor]
   (:class:`CreepParameters`, then :class:`~cabsim.vehicle.wheel_rail.vertical.VerticalContactParameters`);
-  the joint user fields (``nuser_jnt`` ≥ 2) mark each wheelset's lateral (role 1), yaw (2), bounce (3)
-  and roll (4) joint and its number 1-4, and each wheel's sleeper joint (role 5) and its wheel number 1-8
-  (order :data:`cabsim.vehicle.results.WHEELS`); the custom numeric ``cabsim_contact`` holds the profile
-  contact tables (:func:`cabsim.vehicle.contact.wheelset.contact_numeric`);
+  the joint user fields (``nuser_jnt`` ≥ 2) mark each wheelset's lateral (role 1), yaw (2), bounce (3),
+  roll (4), spin (6) and longitudinal (7) joint and its number 1-4, each wheel's sleeper joint (role 5)
+  and its wheel number 1-8 (order :data:`cabsim.vehicle.results.WHEELS`), the carbody's longitudinal
+  slide (8, number 1) and each bogie's pitch hinge (9, number 1-2); the custom numeric
+  ``cabsim_contact`` holds the profile contact tables
+  (:func:`cabsim.vehicle.contact.wheelset.contact_numeric`), ``cabsim_drive`` the drive constants
+  (:func:`cabsim.vehicle.wheel_rail.traction.drive_numeric`);
 - data: the per-step inputs in ``userdata`` from that address, in the order of :data:`INPUTS`.
 
 Outputs: each step the callback writes per wheel :data:`WHEEL_OUTPUTS` into the ``userdata`` block at the
@@ -45,7 +51,6 @@ so MuJoCo flags the step (``mjWARN_BADQACC``) instead of running without wheel-r
 from __future__ import annotations
 
 import ctypes
-from dataclasses import astuple, dataclass
 from functools import cache
 
 import mujoco
@@ -64,7 +69,6 @@ from cabsim.vehicle.contact.wheelset import (
 )
 from cabsim.vehicle.creep_compiled import STAGE_ACC, interpreted, make_callbacks
 from cabsim.vehicle.mujoco_structs import offsets
-from cabsim.vehicle.parameters import EP09, EP09Parameters
 from cabsim.vehicle.results import WHEELS
 from cabsim.vehicle.wheel_outputs import (
     KERNEL_SLOTS,
@@ -75,8 +79,28 @@ from cabsim.vehicle.wheel_outputs import (
     sensor_problems,
     wheel_output_columns,
 )
+from cabsim.vehicle.wheel_rail.creep_parameters import (
+    CREEP_NUMERIC,
+    INPUT_ADDRESS,
+    LAYOUT_VERSION,
+    N_CREEP,
+    N_VERTICAL,
+    NUMERIC_SIZE,
+    OUTPUT_ADDRESS,
+    SENSOR_ADDRESS,
+    CreepParameters,
+    vertical_parameters,
+)
 from cabsim.vehicle.wheel_rail.tangential import wheelset_forces, wheelset_terms
-from cabsim.vehicle.wheel_rail.vertical import VerticalContactParameters, normal_force
+from cabsim.vehicle.wheel_rail.traction import (
+    DRIVE_LAYOUT_VERSION,
+    DRIVE_NUMERIC,
+    DRIVE_SIZE,
+    drive_force,
+    slip_gain,
+    wheelset_slip,
+)
+from cabsim.vehicle.wheel_rail.vertical import normal_force
 
 __all__ = [
     "CREEP_NUMERIC",
@@ -97,21 +121,13 @@ __all__ = [
     "wheelset_terms",
 ]
 
-#: Name of the model's custom numeric holding the creep constants (the marker the callback looks for).
-CREEP_NUMERIC = "cabsim_creep"
-#: Version of the numeric's layout: [version, 11 creep constants (CreepParameters order), 5 vertical
-#: contact constants (VerticalContactParameters order), userdata address of the inputs, userdata address
-#: of the wheel outputs, sensordata address of the wheel-output sensor (both −1: no outputs)].
-LAYOUT_VERSION = 3.0
-N_CREEP = 11
-N_VERTICAL = 5
-NUMERIC_SIZE = 4 + N_CREEP + N_VERTICAL
-#: numeric indices of the three addresses
-INPUT_ADDRESS, OUTPUT_ADDRESS, SENSOR_ADDRESS = 1 + N_CREEP + N_VERTICAL, 2 + N_CREEP + N_VERTICAL, \
-    3 + N_CREEP + N_VERTICAL
-#: Joint user field 0: role of a joint; field 1: its wheelset number 1-4 (roles 1-4) or its wheel
-#: number 1-8 in the order of WHEELS (role 5, the sleeper of that wheel's track).
+#: The model numerics the callback reads, by name: its marker, the contact tables, the drive constants.
+CALLBACK_NUMERICS = (CREEP_NUMERIC, CONTACT_NUMERIC, DRIVE_NUMERIC)
+#: Joint user field 0: role of a joint; field 1: its wheelset number 1-4 (roles 1-4, 6, 7), its wheel
+#: number 1-8 in the order of WHEELS (role 5, the sleeper of that wheel's track), 1 (role 8, the
+#: carbody's longitudinal slide) or the bogie number 1-2 (role 9, its pitch hinge: the drive's reaction).
 ROLE_LATERAL, ROLE_YAW, ROLE_BOUNCE, ROLE_ROLL, ROLE_SLEEPER = 1.0, 2.0, 3.0, 4.0, 5.0
+ROLE_SPIN, ROLE_LONGITUDINAL, ROLE_CARBODY_X, ROLE_BOGIE_PITCH = 6.0, 7.0, 8.0, 9.0
 WHEELSET_ROLES = (ROLE_LATERAL, ROLE_YAW, ROLE_BOUNCE, ROLE_ROLL)
 #: Per-step inputs in ``userdata`` (units: speed [m/s], curvature [1/m], rail lateral positions [m],
 #: alignment rates [m/s], local track headings [rad], rail heights [m] and their rates [m/s]).
@@ -125,10 +141,12 @@ INPUTS = (
     *(f"z_rail_rate_{w}" for w in WHEELS),
     "contact_model",
     *(f"friction_{w}" for w in WHEELS),
+    "traction_force",
 )
 N_INPUTS = len(INPUTS)
-#: userdata offsets (from the inputs' address) of the blocks of INPUTS
-_Y_RAIL, _Y_RATE, _PSI, _Z_RAIL, _Z_RATE, _MODEL, _MU = 2, 10, 14, 18, 26, 34, 35
+#: userdata offsets (from the inputs' address) of the blocks of INPUTS; traction_force [N]: the speed
+#: profile's effort F_p at the rails, all axles (:mod:`cabsim.vehicle.wheel_rail.traction`)
+_Y_RAIL, _Y_RATE, _PSI, _Z_RAIL, _Z_RATE, _MODEL, _MU, _DRIVE = 2, 10, 14, 18, 26, 34, 35, 43
 #: Values of the ``contact_model`` input: linear Kalker creep (:mod:`cabsim.vehicle.wheel_rail.tangential`)
 #: or the nonlinear profile contact (:mod:`cabsim.vehicle.contact.wheelset`).
 CONTACT_LINEAR, CONTACT_NONLINEAR = 0.0, 1.0
@@ -137,87 +155,19 @@ CONTACT_LINEAR, CONTACT_NONLINEAR = 0.0, 1.0
 offsets()  # verified against the running MuJoCo at import: StructLayoutError names a mismatch
 
 
-
-
 class CreepCallbackError(SimulationError):
     """The creep callback cannot act: not installed (``mjcb_passive`` replaced) or a bad model layout."""
 
 
-@dataclass(frozen=True)
-class CreepParameters:
-    """Constants of the lateral wheel-rail model (one wheelset); units in the field comments."""
-
-    f11: float  # [N]
-    f22: float  # [N]
-    f23: float  # [N m]
-    f33: float  # [N m²]
-    conicity: float  # λ [-]
-    wheel_radius: float  # r0 [m]
-    contact_half_spacing: float  # b0 [m]
-    gravitational_stiffness: float  # K_gy [N/m]
-    flange_stiffness: float  # k_f [N/m]
-    flange_clearance: float  # c [m]
-    min_speed: float  # v_min [m/s]
-
-    @classmethod
-    def from_parameters(cls, p: EP09Parameters = EP09) -> CreepParameters:
-        """Kalker coefficients and wheelset constants of the EP09 parameter set."""
-        k = p.kalker()
-        return cls(
-            float(k.f11),
-            float(k.f22),
-            float(k.f23),
-            float(k.f33),
-            p.conicity,
-            p.wheel_radius,
-            p.contact_half_spacing,
-            p.gravitational_stiffness,
-            p.flange_stiffness,
-            p.flange_clearance,
-            p.creep_min_speed,
-        )
-
-    @classmethod
-    def from_model(cls, model: mujoco.MjModel) -> CreepParameters:
-        """Read the constants from the model's ``cabsim_creep`` numeric (after :func:`check_model`)."""
-        return cls(*(float(x) for x in model.numeric(CREEP_NUMERIC).data[1 : 1 + N_CREEP]))
-
-    def as_array(self) -> np.ndarray:
-        """Return the 11 constants in field order (the order of the model numeric)."""
-        return np.array(astuple(self), dtype=np.float64)
-
-    def numeric(self, vertical: VerticalContactParameters, userdata_address: int = 0,
-                output_address: int = -1, sensor_address: int = -1) -> list[float]:
-        """Return the numeric: [LAYOUT_VERSION, 11 constants, 5 vertical constants, the three addresses].
-
-        Addresses: userdata index of the inputs, userdata index of the outputs block and sensordata index
-        of the :data:`OUTPUT_SENSOR` (−1, −1: the callback writes no outputs).
-        """
-        return [LAYOUT_VERSION, *astuple(self), *astuple(vertical), float(userdata_address),
-                float(output_address), float(sensor_address)]
-
-
-def vertical_parameters(
-    model_or_parameters: mujoco.MjModel | EP09Parameters = EP09,
-) -> VerticalContactParameters:
-    """Return the vertical contact constants of an EP09 parameter set, or read them from a model's numeric."""
-    if isinstance(model_or_parameters, mujoco.MjModel):
-        data = model_or_parameters.numeric(CREEP_NUMERIC).data
-        return VerticalContactParameters(*(float(x) for x in data[1 + N_CREEP : 1 + N_CREEP + N_VERTICAL]))
-    p = model_or_parameters
-    return VerticalContactParameters.from_values(
-        p.hertz_constant, p.static_wheel_load, p.track.pad_stiffness, p.track.pad_damping
-    )
-
-
 # ----------------------------------------------------------------------------------- both models
 @numba.njit(cache=True)
-def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, qpos, qvel, userdata, qfrc):
-    """Add the wheel-rail forces of the four wheelsets to ``qfrc`` (qfrc_passive) (module docstring).
+def passive_forces(numeric, contact, drive, jnt_qposadr, jnt_dofadr, jnt_user, nuser, qpos, qvel, userdata,
+                   qfrc):
+    """Add the wheel-rail and drive forces of the four wheelsets to ``qfrc`` (qfrc_passive) (module doc).
 
     ``contact``: the data of the numeric :data:`~cabsim.vehicle.contact.wheelset.CONTACT_NUMERIC` (size
-    0 if the model has none); ``jnt_user`` flat (njnt × nuser). A malformed layout writes NaN to
-    ``qfrc[0]`` (module docstring).
+    0 if the model has none); ``drive``: that of :data:`~cabsim.vehicle.wheel_rail.traction.DRIVE_NUMERIC`;
+    ``jnt_user`` flat (njnt × nuser). A malformed layout writes NaN to ``qfrc[0]`` (module docstring).
     """
     njnt = jnt_qposadr.size
     sized = numeric.size == NUMERIC_SIZE
@@ -227,10 +177,14 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
     ok = ok and base >= 0 and base + N_INPUTS <= userdata.size
     ok = ok and (out < 0 or (out + N_OUTPUTS <= userdata.size
                              and (out >= base + N_INPUTS or out + N_OUTPUTS <= base)))
-    # joint ids: wheelset (lateral, yaw, bounce, roll) × 4 and the 8 sleepers, from the user fields
-    ids = np.full(24, -1)  # one allocation: wsj = ids[:16] (role-major), sleeper = ids[16:]
-    wsj = ids[:16].reshape((4, 4))
-    sleeper = ids[16:]
+    ok = ok and drive.size == DRIVE_SIZE and drive[0] == DRIVE_LAYOUT_VERSION
+    # joint ids: wheelset (lateral, yaw, bounce, roll) × 4, the 8 sleepers, wheelset (spin, x) × 4, the
+    # carbody's x and the 2 bogies' pitch, from the user fields (one allocation)
+    ids = np.full(35, -1)
+    wsj = ids[:16].reshape((4, 4))  # role-major
+    sleeper = ids[16:24]
+    spin = ids[24:32].reshape((2, 4))
+    body = ids[32:]
     if ok:
         for j in range(njnt):
             role, number = jnt_user[j * nuser], jnt_user[j * nuser + 1]
@@ -238,6 +192,12 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
                 wsj[int(role) - 1, int(number) - 1] = j
             elif role == ROLE_SLEEPER and 1.0 <= number <= 8.0:
                 sleeper[int(number) - 1] = j
+            elif (role == ROLE_SPIN or role == ROLE_LONGITUDINAL) and 1.0 <= number <= 4.0:
+                spin[int(role - ROLE_SPIN), int(number) - 1] = j
+            elif role == ROLE_CARBODY_X and number == 1.0:
+                body[0] = j
+            elif role == ROLE_BOGIE_PITCH and 1.0 <= number <= 2.0:
+                body[int(number)] = j
         ok = ids.min() >= 0
     nonlinear = ok and userdata[base + _MODEL] == CONTACT_NONLINEAR
     if nonlinear:
@@ -248,9 +208,12 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
         return
     c = numeric[1 : 1 + N_CREEP]
     cv = numeric[1 + N_CREEP : 1 + N_CREEP + N_VERTICAL]
-    b0 = c[6]
+    r0, b0, vmin = c[5], c[6], c[10]
     v = userdata[base]
     kappa = userdata[base + 1]
+    ve = v if v > vmin else vmin
+    jx = body[0]
+    force = drive_force(drive, userdata[base + _DRIVE], qpos[jnt_qposadr[jx]], qvel[jnt_dofadr[jx]])
     wheels = np.empty((2, WHEEL_SLOTS))
     for i in range(4):
         # 1. vertical: normal force of the left (k = 2i) and right (2i + 1) wheel
@@ -276,16 +239,18 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
                 nl = n
             else:
                 nr = n
-        # 2. lateral / tangential, given the normal forces
+        # 2. tangential, given the normal forces
         jy, jp = wsj[0, i], wsj[1, i]
         dy, dp = jnt_dofadr[jy], jnt_dofadr[jp]
+        dw, dx = jnt_dofadr[spin[0, i]], jnt_dofadr[spin[1, i]]
+        xd, omega = qvel[dx], qvel[dw]
         yl, yr = userdata[base + _Y_RAIL + 2 * i], userdata[base + _Y_RAIL + 1 + 2 * i]
         yrate, psit = userdata[base + _Y_RATE + i], userdata[base + _PSI + i]
         if nonlinear:
-            fy, fz, mx, mz = wheelset_contact(
-                contact, c[5], b0, c[10], qpos[jnt_qposadr[jy]], qvel[dy], qpos[jnt_qposadr[jp]], qvel[dp],
+            fy, fz, mx, mz, fx, my = wheelset_contact(
+                contact, r0, b0, vmin, qpos[jnt_qposadr[jy]], qvel[dy], qpos[jnt_qposadr[jp]], qvel[dp],
                 yl, yr, yrate, v, psit, kappa, nl, nr, userdata[base + _MU + 2 * i],
-                userdata[base + _MU + 2 * i + 1], wheels,
+                userdata[base + _MU + 2 * i + 1], xd, omega, wheels,
             )  # fmt: skip
             qfrc[dy] += fy
             qfrc[jnt_dofadr[jz]] += fz
@@ -297,9 +262,9 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
                     for j in range(N_WHEEL_OUTPUTS - 1):
                         userdata[at + j] = wheels[side, KERNEL_SLOTS[j]]
         else:
-            fc, fg, fl, fr, mz = wheelset_terms(
+            fc, fg, fl, fr, mz, fx, my = wheelset_terms(
                 c, qpos[jnt_qposadr[jy]], qvel[dy], qpos[jnt_qposadr[jp]], qvel[dp], yl, yr, yrate, v, psit,
-                kappa, nl, nr,
+                kappa, nl, nr, xd, omega,
             )  # fmt: skip
             qfrc[dy] += ((fc + fg) + fl) + fr
             qfrc[dp] += mz
@@ -308,6 +273,11 @@ def passive_forces(numeric, contact, jnt_qposadr, jnt_dofadr, jnt_user, nuser, q
                     at = out + (2 * i + side) * N_WHEEL_OUTPUTS + 1
                     for j in range(N_WHEEL_OUTPUTS - 1):
                         userdata[at + j] = 0.0
+        qfrc[dx] += fx
+        # 3. drive torque about the axle, its reaction on the bogie frame
+        torque = 0.25 * r0 * force * slip_gain(drive, force, wheelset_slip(xd, omega, r0, ve))
+        qfrc[dw] += my + torque
+        qfrc[jnt_dofadr[body[1 + i // 2]]] -= torque
 
 
 @numba.njit(cache=True)
@@ -330,7 +300,7 @@ def copy_outputs(numeric, userdata, sensordata):
 @cache
 def _compiled():
     return make_callbacks(tuple(offsets()), (*CREEP_NUMERIC.encode(), 0), (*CONTACT_NUMERIC.encode(), 0),
-                          passive_forces, copy_outputs)
+                          (*DRIVE_NUMERIC.encode(), 0), passive_forces, copy_outputs)
 
 
 def compiled_callback():
@@ -354,8 +324,10 @@ def python_callback(m: mujoco.MjModel, d: mujoco.MjData) -> None:
     adr, size = int(m.numeric_adr[k]), int(m.numeric_size[k])
     kc = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, CONTACT_NUMERIC)
     contact = m.numeric(kc).data if kc >= 0 else np.zeros(0)
+    kd = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, DRIVE_NUMERIC)
+    drive = m.numeric(kd).data if kd >= 0 else np.zeros(0)
     _PASSIVE_PY(
-        m.numeric_data[adr : adr + size], contact, m.jnt_qposadr, m.jnt_dofadr, m.jnt_user.ravel(),
+        m.numeric_data[adr : adr + size], contact, drive, m.jnt_qposadr, m.jnt_dofadr, m.jnt_user.ravel(),
         m.nuser_jnt, d.qpos, d.qvel, d.userdata, d.qfrc_passive,
     )  # fmt: skip
 
@@ -432,7 +404,9 @@ def check_model(model: mujoco.MjModel) -> None:
     Checks the numeric (size, version, the inputs' and outputs' userdata blocks within ``nuserdata`` and
     apart, the outputs' sensordata address that of the user sensor :data:`OUTPUT_SENSOR` of dimension
     :data:`N_OUTPUTS` at the acceleration stage), that exactly one lateral, yaw, bounce and roll joint
-    (slide/hinge) is marked for each wheelset 1-4 and one sleeper slide joint for each wheel 1-8.
+    (slide/hinge) is marked for each wheelset 1-4, one spin hinge and one longitudinal slide for each
+    wheelset, one sleeper slide joint for each wheel 1-8, the carbody's longitudinal slide and each
+    bogie's pitch hinge, and the contact and drive numerics.
     """
     bad = []
     k = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, CREEP_NUMERIC)
@@ -456,11 +430,18 @@ def check_model(model: mujoco.MjModel) -> None:
                                                                                     strict=True)
                   for i in range(1, 5)]  # fmt: skip
         checks += [(ROLE_SLEEPER, k + 1, f"wheel {w}", "sleeper", (slide,)) for k, w in enumerate(WHEELS)]
+        hinge = (int(mujoco.mjtJoint.mjJNT_HINGE),)
+        checks += [(role, i, f"wheelset {i}", label, kinds) for role, label, kinds in
+                   ((ROLE_SPIN, "spin", hinge), (ROLE_LONGITUDINAL, "longitudinal", (slide,)))
+                   for i in range(1, 5)]  # fmt: skip
+        checks += [(ROLE_CARBODY_X, 1, "carbody", "longitudinal", (slide,))]
+        checks += [(ROLE_BOGIE_PITCH, i, f"bogie {i}", "pitch", hinge) for i in (1, 2)]
         for role, i, owner, label, kinds in checks:
             hits = np.flatnonzero((user[:, 0] == role) & (user[:, 1] == i))
             if len(hits) != 1 or int(model.jnt_type[hits[0]]) not in kinds:
+                kind = {(slide,): "slide", hinge: "hinge"}.get(kinds, "slide/hinge")
                 bad.append(f"{owner}: {len(hits)} {label} joints marked (user = '{role:g} {i}'), "
-                           f"expected one {'slide' if len(kinds) == 1 else 'slide/hinge'} joint")  # fmt: skip
+                           f"expected one {kind} joint")  # fmt: skip
     kc = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, CONTACT_NUMERIC)
     contact = model.numeric(kc).data if kc >= 0 else np.zeros(0)
     rows = int(contact[CONTACT_FIXED]) if contact.size > CONTACT_FIXED else -1
@@ -470,6 +451,13 @@ def check_model(model: mujoco.MjModel) -> None:
             contact.size != CONTACT_FIXED + TABLE_HEADER + rows * TABLE_ROW:
         bad.append(f"numeric '{CONTACT_NUMERIC}': {contact.size} values, expected layout version "
                    f"{CONTACT_LAYOUT_VERSION} with {CONTACT_FIXED} + {TABLE_HEADER} + rows × {TABLE_ROW}")
+    kd = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, DRIVE_NUMERIC)
+    drive = model.numeric(kd).data if kd >= 0 else np.zeros(0)
+    if kd < 0:
+        bad.append(f"no custom numeric '{DRIVE_NUMERIC}' (the drive constants)")
+    elif drive.size != DRIVE_SIZE or drive[0] != DRIVE_LAYOUT_VERSION:
+        bad.append(f"numeric '{DRIVE_NUMERIC}': {drive.size} values, expected {DRIVE_SIZE} with layout "
+                   f"version {DRIVE_LAYOUT_VERSION}")
     if bad:
         raise CreepCallbackError("ep09 model wheel-rail layout: " + "; ".join(bad), element=CREEP_NUMERIC)
 

@@ -45,12 +45,12 @@ _u8_ptr = _pointer_intrinsic(types.uint8)
 
 
 def make_callbacks(o: tuple[int, ...], marker: tuple[int, ...], contact_marker: tuple[int, ...],
-                   passive_forces, copy_outputs):
+                   drive_marker: tuple[int, ...], passive_forces, copy_outputs):
     """Compile ``void passive(const mjModel* m, mjData* d)`` and ``void sensor(m, d, int stage)``.
 
-    For the field offsets ``o`` (StructOffsets), the names of the creep and contact numerics
+    For the field offsets ``o`` (StructOffsets), the names of the creep, contact and drive numerics
     (NUL-terminated byte tuples) and the two kernels (numba ``njit``): ``passive_forces(numeric, contact,
-    jnt_qposadr, jnt_dofadr, jnt_user, nuser, qpos, qvel, userdata, qfrc_passive)`` and
+    drive, jnt_qposadr, jnt_dofadr, jnt_user, nuser, qpos, qvel, userdata, qfrc_passive)`` and
     ``copy_outputs(numeric, userdata, sensordata)``. They are closure variables: numba's cache key includes
     them, so a different MuJoCo layout never reuses a cached function compiled for another one.
     """
@@ -92,6 +92,7 @@ def make_callbacks(o: tuple[int, ...], marker: tuple[int, ...], contact_marker: 
         if numeric.size == 0:
             return
         contact = numeric_data(m, contact_marker)
+        drive = numeric_data(m, drive_marker)
         nq = carray(_i64_ptr(m + o_nq), 1)[0]
         nv = carray(_i64_ptr(m + o_nv), 1)[0]
         njnt = carray(_i64_ptr(m + o_njnt), 1)[0]
@@ -104,7 +105,7 @@ def make_callbacks(o: tuple[int, ...], marker: tuple[int, ...], contact_marker: 
         qvel = carray(_f64_ptr(carray(_u64_ptr(d + o_qvel), 1)[0]), nv)
         userdata = carray(_f64_ptr(carray(_u64_ptr(d + o_ud), 1)[0]), nud)
         qfrc = carray(_f64_ptr(carray(_u64_ptr(d + o_qfrc), 1)[0]), nv)
-        passive_forces(numeric, contact, qposadr, dofadr, user, nuser, qpos, qvel, userdata, qfrc)
+        passive_forces(numeric, contact, drive, qposadr, dofadr, user, nuser, qpos, qvel, userdata, qfrc)
 
     @numba.cfunc(types.void(types.uintp, types.uintp, types.int32), cache=True)
     def sensor(m, d, stage):

@@ -127,14 +127,14 @@ def nonlinear_critical_speed(ramp: RampResult, threshold: float = THRESHOLD) -> 
 
 def modal_amplitude(twin: Any, ramp: RampResult, speed: float) -> np.ndarray:
     """|q(t)|: the state projected on the left eigenvector of the least stable mode at ``speed`` [m/s]."""
-    from cabsim.vehicle.modes import transition_matrix
+    from cabsim.vehicle.modes import reduced_transition
 
-    a = transition_matrix(twin, speed)
+    a, keep = reduced_transition(twin, speed)  # without the cyclic spin angles (μ = 1)
     mu, vectors = np.linalg.eig(a)
     k = int(np.argmax(np.abs(mu)))  # largest |μ| = largest Re λ
     left = np.linalg.inv(vectors)[k]
-    n = ramp.states.shape[1]
-    return np.abs(ramp.states @ left[:n])
+    keep = keep[keep < ramp.states.shape[1]]
+    return np.abs(ramp.states[:, keep] @ left[: keep.size])
 
 
 def growth_peak_speed(twin: Any, ramp: RampResult, speed: float, *, settle: float = 2.0,

@@ -157,6 +157,8 @@ def drive_signals(twin: Twin, inputs: TrackInputs) -> DriveSignals:
             lxyz = frame_load(twin._body_x[body], 0.0, twin._body_z[body])
             loads[body] = dict(zip(("x", "y", "z"), lxyz.T, strict=True))
             loads[body].update(zip(("roll", "pitch", "yaw"), (-omega_dot).T, strict=True))
+            # spin: the wheelset rolls at v / r0, so its absolute spin acceleration has v̇ / r0 as well
+            loads[body]["spin"] = -omega_dot[:, 1] - acc_in / twin.creep.wheel_radius
         ctrl[:, col] = gain * loads[body][j]
     y = np.asarray(inputs.y_rail, dtype=float).copy()
     yr = np.asarray(inputs.y_rail_rate, dtype=float).copy()
@@ -168,6 +170,8 @@ def drive_signals(twin: Twin, inputs: TrackInputs) -> DriveSignals:
         ctrl[:, twin._carrier[f"psi_track_{i + 1}"]] = psi_track[:, i]
     ctrl[:, twin._carrier["curvature"]] = kappa_in
     ctrl[:, twin._carrier["speed"]] = v
+    # the speed profile's effort at the rails, all axles: F_p = M_e v̇ (cabsim.vehicle.wheel_rail.traction)
+    ctrl[:, twin._carrier["traction_force"]] = twin.rolling_mass * acc_in
     for k, w in enumerate(WHEELS):
         ctrl[:, twin._carrier[f"y_rail_{w}"]] = y[:, k]
     for i in range(4):

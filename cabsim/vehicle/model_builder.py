@@ -25,6 +25,7 @@ from cabsim.vehicle import creep
 from cabsim.vehicle.contact.wheelset import CONTACT_NUMERIC, contact_numeric
 from cabsim.vehicle.parameters import EP09, GRAVITY, EP09Parameters
 from cabsim.vehicle.results import WHEELS
+from cabsim.vehicle.wheel_rail.traction import DRIVE_NUMERIC, drive_numeric
 
 SIDES = (("left", 1.0), ("right", -1.0))
 
@@ -35,7 +36,7 @@ class Body:
 
     name: str
     pos: tuple[float, float, float]
-    joints: tuple[str, ...]  # subset of x y z roll pitch yaw
+    joints: tuple[str, ...]  # subset of x y z roll pitch yaw, and spin (a wheelset about its axle)
 
 
 #: Drawing depths [m] below rail top of the lumped track masses (visual only: they move vertically).
@@ -43,15 +44,18 @@ SLEEPER_DEPTH, BALLAST_DEPTH = 0.25, 0.55
 
 
 def bodies(p: EP09Parameters) -> list[Body]:
-    """List the bodies: carbody (6 DOF), 2 bogies (5 DOF, no x), 4 wheelsets (y, z, roll, yaw), track.
+    """List the bodies: carbody (6 DOF), 2 bogies (6 DOF), 4 wheelsets (x, y, z, roll, yaw, spin), track.
+
+    A wheelset's spin hinge turns it about its axle relative to rolling at the frame's speed; it takes
+    part in no suspension element (the axleboxes do not turn with the wheels).
 
     Under each of the 8 wheels its lumped track: sleeper (rail + half-sleeper) and ballast mass (z each).
     """
     out = [Body("carbody", (0.0, 0.0, p.carbody_cg_height), ("x", "y", "z", "roll", "pitch", "yaw"))]
     for i, xb in enumerate(p.bogie_positions, start=1):
-        out.append(Body(f"bogie_{i}", (xb, 0.0, p.bogie_cg_height), ("y", "z", "roll", "pitch", "yaw")))
+        out.append(Body(f"bogie_{i}", (xb, 0.0, p.bogie_cg_height), ("x", "y", "z", "roll", "pitch", "yaw")))
     for i, xa in enumerate(p.axle_positions, start=1):
-        out.append(Body(f"wheelset_{i}", (xa, 0.0, p.wheel_radius), ("y", "z", "roll", "yaw")))
+        out.append(Body(f"wheelset_{i}", (xa, 0.0, p.wheel_radius), ("x", "y", "z", "roll", "yaw", "spin")))
     for i, xa in enumerate(p.axle_positions, start=1):
         for side, sgn in SIDES:
             y = sgn * p.contact_half_spacing
@@ -161,13 +165,18 @@ def _joints(body: Body) -> str:
         "roll": ("hinge", "1 0 0"),
         "pitch": ("hinge", "0 1 0"),
         "yaw": ("hinge", "0 0 1"),
+        "spin": ("hinge", "0 1 0"),
     }
     # joint user fields (role, number) mark the joints the wheel-rail callback acts on (vehicle/creep.py)
     role, number = {}, ""
     if body.name.startswith("wheelset_"):
         role = {"y": creep.ROLE_LATERAL, "yaw": creep.ROLE_YAW, "z": creep.ROLE_BOUNCE,
-                "roll": creep.ROLE_ROLL}  # fmt: skip
+                "roll": creep.ROLE_ROLL, "spin": creep.ROLE_SPIN, "x": creep.ROLE_LONGITUDINAL}  # fmt: skip
         number = body.name.removeprefix("wheelset_")
+    elif body.name == "carbody":
+        role, number = {"x": creep.ROLE_CARBODY_X}, "1"
+    elif body.name.startswith("bogie_"):
+        role, number = {"pitch": creep.ROLE_BOGIE_PITCH}, body.name.removeprefix("bogie_")
     elif body.name.endswith("_sleeper"):
         role = {"z": creep.ROLE_SLEEPER}
         number = str(1 + WHEELS.index(body.name.removeprefix("track_").removesuffix("_sleeper")))
@@ -185,8 +194,8 @@ def build_xml(p: EP09Parameters = EP09) -> str:
     masses = {"carbody": (p.carbody_mass, p.carbody_inertia)}
     for b in bl[1:3]:
         masses[b.name] = (p.bogie_mass, p.bogie_inertia)
-    for b in bl[3:7]:
-        masses[b.name] = (p.wheelset_mass, p.wheelset_inertia)
+    for b in bl[3:7]:  # about the axle: the wheelset and its drive's rotating parts
+        masses[b.name] = (p.wheelset_mass, (p.wheelset_inertia[0], p.spin_inertia, p.wheelset_inertia[2]))
     t = p.track
     for b in bl[7:]:  # slide joints only: the inertia is never used (a nominal 1 kg m²)
         mass = t.rail_mass + t.sleeper_mass if b.name.endswith("_sleeper") else t.ballast_mass
@@ -239,6 +248,7 @@ def build_xml(p: EP09Parameters = EP09) -> str:
     t = p.track
     numeric = " ".join(repr(float(x)) for x in creep.CreepParameters.from_parameters(p).numeric(
         cv, 0, creep.N_INPUTS, 0))
+    drive = " ".join(repr(float(x)) for x in drive_numeric(p))
     table = contact_numeric(p.wheel_radius, p.flange_stiffness)
     contact = textwrap.fill(" ".join(f"{float(x):.10g}" for x in table), 110, initial_indent=" " * 6,
                             subsequent_indent=" " * 6)
@@ -266,9 +276,15 @@ def build_xml(p: EP09Parameters = EP09) -> str:
   nu={p.poisson}), C33={c33:.3f}; conicity {p.conicity}) and flange contact are computed each step by
   cabsim/vehicle/creep.py (passive-force callback) from the state, the custom numeric cabsim_creep, the
   joint user fields and the per-step inputs in userdata (layout: models/README.md, inputs).
-  Inputs: rail heights and their rates, lateral rail positions, speed and curvature are userdata; the
-  inertial loads of the moving, canted frame are qfrc_applied (mass x load per unit mass on the vehicle's
-  slide joints, -inertia x d(omega_F)/dt on its hinges; none on the track masses, which stay in place).
+  Traction and braking: each wheelset spins about its axle (its spin hinge: the deviation from rolling at
+  the frame's speed; wheelset {p.wheelset_inertia[1]:g} + drive {p.drive_inertia:g} kg m2); the speed
+  profile's effort plus a speed controller on the carbody's longitudinal deviation, under a wheel-slip
+  control, is a torque on each axle reacting on its bogie frame (cabsim/vehicle/wheel_rail/traction.py,
+  custom numeric {DRIVE_NUMERIC}); the longitudinal creep forces act on the wheelsets' x slides.
+  Inputs: rail heights and their rates, lateral rail positions, speed, curvature, friction and the
+  speed profile's effort are userdata; the inertial loads of the moving, canted frame are qfrc_applied
+  (mass x load per unit mass on the vehicle's slide joints, -inertia x d(omega_F)/dt on its hinges and,
+  on the spin hinges, -J (dv/dt / r0 + d(omega_F,y)/dt); none on the track masses, which stay in place).
 -->
 <mujoco model="ep09">
   <compiler angle="radian" autolimits="true"/>
@@ -281,7 +297,8 @@ def build_xml(p: EP09Parameters = EP09) -> str:
        Contacts are not used: wheel-rail contact is the passive-force callback. -->
   <!-- userdata: per-step inputs of the callback, then the wheel outputs it writes each step (copied into
        the user sensor {creep.OUTPUT_SENSOR}); joint user: (role, number): 1 lateral / 2 yaw / 3 bounce /
-       4 roll of wheelset number, 5 sleeper of wheel number (1-8: 1_left, 1_right, ..., 4_right) -->
+       4 roll / 6 spin / 7 longitudinal of wheelset number, 5 sleeper of wheel number (1-8: 1_left,
+       1_right, ..., 4_right), 8 the carbody's longitudinal slide (1), 9 pitch of bogie number -->
   <size nuserdata="{creep.N_INPUTS + creep.N_OUTPUTS}" nuser_jnt="2"/>
 
   <custom>
@@ -300,6 +317,9 @@ def build_xml(p: EP09Parameters = EP09) -> str:
          k N/m^1.5, a and b per N^(1/3), C11, C22, C23) and the wheelset roll rad] -->
     <numeric name="{CONTACT_NUMERIC}" data="
 {contact}"/>
+    <!-- drive (cabsim/vehicle/wheel_rail/traction.py): [version, speed control k_x N/m, k_v N s/m,
+         correction limit N, slip control start, end] -->
+    <numeric name="{DRIVE_NUMERIC}" data="{drive}"/>
   </custom>
 
   <option timestep="0.0005" integrator="Euler" gravity="0 0 -{GRAVITY}">

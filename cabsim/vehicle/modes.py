@@ -5,7 +5,10 @@ finite differences, creep callback active) at q = 0 (static equilibrium on strai
 the speed carrier set to v. Each eigenvalue μ of A_d gives the continuous eigenvalue λ = σ + iω_d =
 ln(μ)/h, frequency f = ω_d / 2π [Hz], damping ratio ζ = −σ / |λ| and time constant τ = 1/|σ| [s].
 
-Every one of the 2 n_v eigenvalues is accounted for in :func:`modal_table`: one row per complex
+The wheelsets' spin angles are cyclic (no force depends on them; only their rates enter the creep):
+their rows and columns are left out of A_d, so each of their eigenvalues μ = 1 (λ = 0, not a stability
+boundary) is dropped and a mode's spin position is its spin velocity over λ. Every one of the remaining
+2 n_v − n_spin eigenvalues is accounted for in :func:`modal_table`: one row per complex
 conjugate pair (2 eigenvalues) and one row per real eigenvalue (1 eigenvalue). A row is *oscillatory*
 when its eigenvalue is complex and ζ < :data:`ZETA_OSCILLATORY_MAX` (0.9: a step response overshoots
 by exp(−πζ/√(1−ζ²)) ≤ 0.15 % at ζ = 0.9, so heavier damping shows no visible oscillation); real
@@ -54,7 +57,8 @@ ZETA_OSCILLATORY_MAX = 0.9
 #: energy share of its motion a mode must exceed to carry a rigid-body mode name [-]
 NAME_MIN_SHARE = 0.5
 
-_DOF_WORDS = {"x": "surge", "y": "lateral", "z": "bounce", "roll": "roll", "pitch": "pitch", "yaw": "yaw"}
+_DOF_WORDS = {"x": "surge", "y": "lateral", "z": "bounce", "roll": "roll", "pitch": "pitch", "yaw": "yaw",
+              "spin": "spin"}
 _BOGIE_DOFS = ("y", "z", "roll", "pitch", "yaw")
 _H = float(np.sqrt(0.5))
 
@@ -249,18 +253,41 @@ def _classify(twin, vec: np.ndarray, mass: np.ndarray) -> tuple[str, str, float]
     return label, twin.joint_names[j], float(share[j])
 
 
+def spin_dofs(twin) -> np.ndarray:
+    """DOF indices of the wheelsets' spin hinges (cyclic coordinates)."""
+    m = twin.model
+    return np.array([int(m.jnt_dofadr[j]) for j in range(m.njnt) if m.jnt_user[j][0] == creep.ROLE_SPIN],
+                    dtype=int)
+
+
+def reduced_transition(twin, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """A_d without the rows and columns of the spin angles, and the state indices it keeps."""
+    keep = np.setdiff1d(np.arange(2 * twin.model.nv + twin.model.na), spin_dofs(twin))
+    return transition_matrix(twin, speed)[np.ix_(keep, keep)], keep
+
+
 def eigen(twin, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eigenvalues μ of A_d, continuous λ = ln(μ)/h [1/s] and the mode shapes (nv × 2nv, position part)."""
-    a = transition_matrix(twin, speed)
+    """Eigenvalues μ of A_d without the spin angles, λ = ln(μ)/h [1/s], mode shapes (nv × n, positions).
+
+    Module docstring: the spin positions of a shape are its spin velocities over λ.
+    """
+    nv = twin.model.nv
+    spin = spin_dofs(twin)
+    a, keep = reduced_transition(twin, speed)
     mu, vecs = np.linalg.eig(a)
     lam = np.log(mu.astype(complex)) / twin.dt
-    return mu, lam, vecs[: twin.model.nv, :]
+    full = np.zeros((2 * nv + twin.model.na, mu.size), dtype=complex)
+    full[keep] = vecs
+    with np.errstate(divide="ignore", invalid="ignore"):
+        full[spin] = np.where(lam != 0, full[nv + spin] / lam, 0.0)
+    return mu, lam, full[:nv, :]
 
 
 def modal_table(twin, speed: float) -> ModalTable:
     """All modes of the twin at ``speed`` [m/s]: oscillatory rows by frequency, then non-oscillatory ones.
 
-    The rows account for every eigenvalue: Σ row.eigenvalues = 2 n_v (checked; SimulationError if not).
+    The rows account for every eigenvalue: Σ row.eigenvalues = 2 n_v − n_spin (checked; SimulationError
+    if not).
     """
     names = twin.joint_names
     mu, lam, shapes = eigen(twin, speed)
@@ -317,8 +344,8 @@ def modal_table(twin, speed: float) -> ModalTable:
             )
         )
     count = sum(r.eigenvalues for r in rows)
-    if count != 2 * twin.model.nv:
-        raise SimulationError(f"modes: {count} eigenvalues listed of {2 * twin.model.nv}", element="A_d")
+    if count != mu.size:
+        raise SimulationError(f"modes: {count} eigenvalues listed of {mu.size}", element="A_d")
     unassigned = {}
     for name in NAMED_MODES:
         if name not in taken:
@@ -413,12 +440,9 @@ class Stability:
 
 def least_stable(twin, speed: float) -> Stability:
     """Return the eigenvalue with the largest real part at ``speed`` [m/s] (all modes, not only lateral)."""
-    m = twin.model
-    a = transition_matrix(twin, speed)
-    mu, vecs = np.linalg.eig(a)
-    lam = np.log(mu.astype(complex)) / twin.dt
+    _, lam, shapes = eigen(twin, speed)
     k = int(np.argmax(lam.real))
-    label, joint, _ = _classify(twin, vecs[: m.nv, k], _mass_diagonal(twin))
+    label, joint, _ = _classify(twin, shapes[:, k], _mass_diagonal(twin))
     mag = abs(lam[k])
     return Stability(
         float(speed),

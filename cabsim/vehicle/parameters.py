@@ -111,6 +111,9 @@ class EP09Parameters:
     # heavy locomotive wheelset (~2.5 t)
     wheelset_mass: float = 2_400.0
     wheelset_inertia: tuple[float, float, float] = (1_200.0, 350.0, 1_200.0)  # roll, spin, yaw [kg m²]
+    # traction motor rotor and pinion referred to the axle, J_rotor i² with J_rotor ≈ 30 kg m² and a gear
+    # ratio i ≈ 3.9 (frame-mounted motors of a 730 kW class): it turns with the wheelset's spin only
+    drive_inertia: float = 450.0  # [kg m²]
     # bogie frame with two frame-mounted traction motors: between TRAXX (7 t) and China Star (5.6 t)
     # frame masses plus motors; I from a radius of gyration ≈ 1.05 m (pitch)
     bogie_mass: float = 8_500.0
@@ -169,6 +172,25 @@ class EP09Parameters:
     creep_min_speed: float = 10.0  # [m/s] below this the creep damping is evaluated at this speed
     # (explicit Euler stability: 2 f22 h / (m v) < 1; linear creep is not valid near standstill anyway)
 
+    # --- traction and braking at the wheels: ASSUMED ---
+    # Every axle is driven and braked (Bo'Bo'): the speed profile's tractive or braking effort
+    # (M + Σ J/r0²) dv/dt is shared equally by the four axles as a torque on the wheelset, its reaction on
+    # the bogie frame (frame-mounted motors and brake units). A speed controller (the driver or the
+    # train control) adds −k_x x − k_v ẋ on the carbody's longitudinal deviation x from the profile:
+    # k_x = M_e ω², k_v = 2 ζ M_e ω with ω = 2π speed_control_frequency, ζ = 1 (a train's speed loop
+    # settles over tens of seconds), bounded to ± M_e speed_control_limit: the correction a driver
+    # brakes or powers beyond the profile to catch up with it (the profile's own effort is bounded by
+    # the speed profile's limits, 206 kN tractive effort and 2.5 m/s² braking).
+    speed_control_frequency: float = 0.1  # [Hz]
+    speed_control_limit: float = 0.3  # [m/s²]
+    # Wheel-slip control (anti-slip in traction, wheel-slide protection in braking), per wheelset: the
+    # torque is kept in full up to slip_control_start and removed linearly to none at slip_control_end,
+    # where the slip is the wheelset's longitudinal creepage in the direction its torque drives it
+    # (braking: the wheels turning slower than they roll). ASSUMED band of a slip-regulating control: it
+    # lets the wheels slide a few per cent beyond the creep of full adhesion (≈ 1 % on dry rail).
+    slip_control_start: float = 0.05  # [-]
+    slip_control_end: float = 0.15  # [-]
+
     # --- driver seat in the front cab (axle-1 end): ASSUMED ---
     # 7.0 m ahead of the carbody centre (cab front wall at 8.37 m), right-hand driving desk, seat
     # reference point 2.45 m above rail top (cab floor ≈ 1.95 m + 0.5 m).
@@ -185,6 +207,16 @@ class EP09Parameters:
     def static_wheel_load(self) -> float:
         """Static wheel load Q0 = m g / 8 [N] (symmetric vehicle)."""
         return self.total_mass * GRAVITY / 8.0
+
+    @property
+    def spin_inertia(self) -> float:
+        """Moment of inertia [kg m²] about the axle of a wheelset's spin: wheelset and drive, J."""
+        return self.wheelset_inertia[1] + self.drive_inertia
+
+    @property
+    def rolling_mass(self) -> float:
+        """Mass [kg] the speed profile accelerates: M_e = M + 4 J / r0² (the spinning axles' share)."""
+        return self.total_mass + 4.0 * self.spin_inertia / self.wheel_radius**2
 
     @property
     def secondary_preload(self) -> float:

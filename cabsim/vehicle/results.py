@@ -7,8 +7,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 WHEELS = tuple(f"{i}_{s}" for i in range(1, 5) for s in ("left", "right"))
-# limits beyond which the run is declared diverged (far outside any physical motion of the vehicle)
-DIVERGENCE_LIMITS = {"slide": 0.5, "hinge": 0.5}  # [m], [rad]
+# limits beyond which the run is declared diverged (far outside any physical motion of the vehicle):
+# lateral and vertical slides [m], hinges [rad], the longitudinal slides' deviation from the speed
+# profile [m] (a sliding train overruns it by metres) and the spin hinges [rad] (no limit: the angle of
+# a slipping wheelset grows without bound)
+DIVERGENCE_LIMITS = {"slide": 0.5, "hinge": 0.5, "longitudinal": 50.0, "spin": float("inf")}
 
 
 @dataclass
@@ -34,6 +37,11 @@ class TwinResult:
         linear: None)
     wheelset_lateral : (N, 4) [m] wheelset lateral displacement relative to the track centre line (+ left);
         nonlinear contact only (linear: None)
+    longitudinal_deviation : (N,) [m] the carbody's position ahead of the speed profile's (its x slide)
+    wheelset_slip : (N, 4) [-] longitudinal creepage of each wheelset, (ẋ − Ω_s r0) / v (+ turning slower
+        than rolling: sliding under braking; − spinning in traction)
+    wheelset_drive_force : (N, 4) [N] traction (+) or braking (−) force of each axle's drive at the rails,
+        T / r0, after the wheel-slip control (:mod:`cabsim.vehicle.wheel_rail.traction`)
     suspension : dict name → (N,) deflection [m] of each suspension tendon from static equilibrium
     bodies : dict joint name → (N,) position [m or rad]; '<joint>_vel' → velocity
     info : dict (backend, wall time [s], real-time factor)
@@ -59,6 +67,9 @@ class TwinResult:
     wheel_friction: np.ndarray | None = None
     wheel_tangential_ratio: np.ndarray | None = None
     wheelset_lateral: np.ndarray | None = None
+    wheelset_slip: np.ndarray | None = None
+    longitudinal_deviation: np.ndarray | None = None
+    wheelset_drive_force: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,8 @@ from cabsim.errors import InputError, SimulationError
 from cabsim.rotations import quat_matrix_entries
 from cabsim.vehicle import creep
 from cabsim.vehicle.derailment import DerailmentError, DerailmentMonitor
-from cabsim.vehicle.results import DIVERGENCE_LIMITS, TwinResult
+from cabsim.vehicle.health import divergence_limits
+from cabsim.vehicle.results import TwinResult
 
 if TYPE_CHECKING:
     from cabsim.vehicle.twin import Twin
@@ -52,11 +53,8 @@ class TwinStepper:
         self._sens = np.empty((self.n, m.nsensordata))
         self._files: list = []  # temporary files of store_history_on_disk
         self._time = np.asarray(inputs.time, dtype=float)
-        # |q| beyond which the run counts as diverged, per joint (as Twin._check_divergence, the batch run)
-        slide = mujoco.mjtJoint.mjJNT_SLIDE
-        self._q_limit = np.array(
-            [DIVERGENCE_LIMITS["slide" if m.jnt_type[j] == slide else "hinge"] for j in range(m.njnt)]
-        )
+        # |q| beyond which the run counts as diverged, per joint (as the batch run)
+        self._q_limit = divergence_limits(m)
         self._ns = int(self.drive.substeps)
         # views into the MjData buffers (stable for the life of self.data)
         d = self.data

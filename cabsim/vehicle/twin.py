@@ -65,16 +65,22 @@ from cabsim.paths import MODELS_DIR
 from cabsim.rotations import rotate_world_to_local
 from cabsim.vehicle import creep, derailment
 from cabsim.vehicle.contact.wheelset import CONTACT_NUMERIC
-from cabsim.vehicle.contact_outputs import contact_outputs, recorded_outputs
+from cabsim.vehicle.contact_outputs import contact_outputs, linear_lateral_forces, recorded_outputs
 from cabsim.vehicle.drive import RAIL_BENDING_LENGTH, curve_geometry, drive_signals
-from cabsim.vehicle.equilibrium import newton
+from cabsim.vehicle.equilibrium import newton, settle_spin
+from cabsim.vehicle.health import check_divergence, joint_limit_kind
 from cabsim.vehicle.parameters import EP09, EP09Parameters
-from cabsim.vehicle.results import DIVERGENCE_LIMITS, WHEELS, DriveSignals, TwinResult
+from cabsim.vehicle.results import WHEELS, DriveSignals, TwinResult
 from cabsim.vehicle.stepper import TwinStepper
+from cabsim.vehicle.wheel_rail.traction import DRIVE_NUMERIC
 from cabsim.vehicle.wheel_rail.vertical import normal_forces
 
 __all__ = ["RAIL_BENDING_LENGTH", "WHEELS", "DriveSignals", "Twin", "TwinResult", "TwinStepper",
            "rotate_world_to_local"]
+
+
+#: [-] slip bracket of the start's spin velocities (:func:`cabsim.vehicle.equilibrium.settle_spin`)
+SPIN_SLIP_BOUND = 0.05
 
 
 class Twin:
@@ -88,6 +94,7 @@ class Twin:
         creep.check_model(m)
         self.creep = creep.CreepParameters.from_model(m)
         self._contact_numeric = np.ascontiguousarray(m.numeric(CONTACT_NUMERIC).data, dtype=np.float64)
+        self.drive_numeric = np.ascontiguousarray(m.numeric(DRIVE_NUMERIC).data, dtype=np.float64)
         self.vertical = creep.vertical_parameters(m)
         creep.install()
         # per-step inputs: [ctrl | qfrc_applied | userdata], the layout of mj_getState/mj_setState
@@ -116,9 +123,15 @@ class Twin:
             axis = int(np.argmax(np.abs(m.jnt_axis[jnt])))
             slide = m.jnt_type[jnt] == mujoco.mjtJoint.mjJNT_SLIDE
             comp = ("x", "y", "z")[axis] if slide else ("roll", "pitch", "yaw")[axis]
+            if m.jnt_user[jnt][0] == creep.ROLE_SPIN:
+                comp = "spin"  # a wheelset about its axle: the rolling acceleration too (drive.py)
             gain = float(m.body_mass[b]) if slide else float(m.body_inertia[b][axis])
             self._load_ids[(m.body(b).name, comp)] = (qfrc0 + int(m.jnt_dofadr[jnt]), gain)
         self._body_x = {m.body(b).name: float(m.body_pos[b][0]) for b in range(1, m.nbody)}
+        # mass the speed profile accelerates [kg]: the vehicle's bodies and its axles' spin inertia / r0²
+        r0 = self.creep.wheel_radius
+        self.rolling_mass = sum(gain if comp != "spin" else gain / r0**2
+                                for (_, comp), (_, gain) in self._load_ids.items() if comp in ("x", "spin"))
         self._body_z = {m.body(b).name: float(m.body_pos[b][2]) for b in range(1, m.nbody)}
         # control column of each creep input (creep.INPUTS: speed, curvature, y_rail_<wheel>, ...)
         self._carrier = {n: user0 + k for n, k in creep.input_addresses(m).items()}
@@ -128,6 +141,14 @@ class Twin:
                     "ep09 model: only slide/hinge joints are supported", element=m.joint(j).name
                 )
         self.joint_names = [m.joint(j).name for j in range(m.njnt)]
+        # DOFs of the static equilibrium: all but the wheelsets' spin; the longitudinal loads it leaves out
+        kinds = [joint_limit_kind(m, j) for j in range(m.njnt)]
+        self._spin_dofs = np.array([int(m.jnt_dofadr[j]) for j, k in enumerate(kinds) if k == "spin"])
+        self._static_dofs = np.array([int(m.jnt_dofadr[j]) for j, k in enumerate(kinds) if k != "spin"])
+        self._longitudinal_controls = (
+            np.array([int(m.jnt_dofadr[j]) for j, k in enumerate(kinds) if k == "longitudinal"]),
+            self._carrier["traction_force"] - (m.nu + m.nv),
+        )
         self.tendon_matrix = self._tendon_matrix()
         self.tendon_names = [m.tendon(t).name for t in range(m.ntendon)]
         self.static_wheel_load = self.vertical.static_load
@@ -170,7 +191,12 @@ class Twin:
 
         Newton iterations on qacc(q, q̇ = 0) = 0 with a finite-difference Jacobian (the model is linear
         but for the flange and bump stops, so this converges in one or two steps). Starting here avoids
-        the impact a rail position at t = 0 different from the home keyframe would cause.
+        the impact a rail position at t = 0 different from the home keyframe would cause. The spin hinges
+        are cyclic and left out; the speed profile's longitudinal load on the slides and its traction
+        effort are left out too (under traction or braking the balance is a rolling one: creep forces
+        need motion). With the profile contact the wheelsets first get the spin velocity at which they
+        roll on their contact radii (:func:`cabsim.vehicle.equilibrium.settle_spin`), then the damped
+        Newton steps run at it; at the end the spin balances the drive's torque as well.
         """
         m = self.model
         d = self.home_data()
@@ -189,16 +215,27 @@ class Twin:
         model_col = self._carrier["contact_model"] - (m.nu + m.nv)
         run_model = float(d.userdata[model_col])
         d.userdata[model_col] = creep.CONTACT_LINEAR
-        newton(m, d, iterations, damped=False)
+        free, spin = self._static_dofs, self._spin_dofs
+        x_load, traction = self._longitudinal_controls
+        saved = d.qfrc_applied[x_load].copy(), float(d.userdata[traction])
+        d.qfrc_applied[x_load], d.userdata[traction] = 0.0, 0.0
+        newton(m, d, iterations, damped=False, free=free)
+        v0 = max(float(drive.ctrl[0, self._carrier["speed"]]), self.creep.min_speed)
+        bound = SPIN_SLIP_BOUND * v0 / self.creep.wheel_radius
         d.userdata[model_col] = run_model
         if run_model != creep.CONTACT_LINEAR:
-            newton(m, d, iterations, damped=True)
-        d.qvel[:] = 0.0
+            # the wheels roll on their contact radii (no longitudinal creep left to push the vehicle
+            # along its slides), then the profile contact's equilibrium at that spin
+            settle_spin(m, d, spin, bound)
+            newton(m, d, iterations, damped=True, free=free)
+        d.qfrc_applied[x_load], d.userdata[traction] = saved
+        d.qvel[np.setdiff1d(np.arange(m.nv), spin)] = 0.0
         # wheelsets move with their rails (vertical, roll) at t = 0, so the run starts without impact
         for i in range(4):
             zl, zr = drive.rail_rate0[2 * i], drive.rail_rate0[2 * i + 1]
             d.qvel[m.jnt_dofadr[m.joint(f"wheelset_{i + 1}_z").id]] = 0.5 * (zl + zr)
             d.qvel[m.jnt_dofadr[m.joint(f"wheelset_{i + 1}_roll").id]] = (zl - zr) / (2 * b0)
+        settle_spin(m, d, spin, bound)  # with the profile's traction effort: its creep from the start
         mujoco.mj_forward(m, d)
         d.time = 0.0
         return d
@@ -277,7 +314,7 @@ class Twin:
                 self._derailment_before(inputs, drive, (qpos, qvel, sens), b)
         t_roll = _time.perf_counter()
         try:
-            self._check_divergence(qpos, qvel, sens, inputs)
+            check_divergence(self.model, self.joint_names, qpos, qvel, sens, inputs.time)
         except SimulationError as diverged:  # a run that derailed first reports the derailment, its cause
             k = int(np.searchsorted(np.asarray(inputs.time), diverged.time)) if diverged.time else 0
             if k > 1:
@@ -353,30 +390,6 @@ class Twin:
                     time=time_s,
                     element=element,
                 )
-
-    def _check_divergence(self, qpos, qvel, sensordata, inputs) -> None:
-        m = self.model
-        bad = (
-            ~np.isfinite(qpos).all(axis=1)
-            | ~np.isfinite(qvel).all(axis=1)
-            | ~np.isfinite(sensordata).all(axis=1)
-        )
-        lim = np.array(
-            [
-                DIVERGENCE_LIMITS["slide" if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE else "hinge"]
-                for j in range(m.njnt)
-            ]
-        )
-        over = np.abs(np.nan_to_num(qpos, nan=np.inf)) > lim
-        bad |= over.any(axis=1)
-        if bad.any():
-            k = int(np.argmax(bad))
-            cols = np.flatnonzero(over[k] | ~np.isfinite(qpos[k]))
-            element = self.joint_names[int(cols[0])] if cols.size else "state"
-            t = float(np.asarray(inputs.time)[k])
-            raise SimulationError(
-                f"ep09 twin diverged at t = {t:.4f} s in joint '{element}'", time=t, element=element
-            )
 
     def _assemble(self, inputs, drive, qpos, qvel, sensordata) -> TwinResult:
         n = qpos.shape[0]
@@ -457,36 +470,8 @@ class Twin:
 
     def lateral_forces(self, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray,
                        normal: np.ndarray | None = None) -> np.ndarray:
-        """Lateral rail force on each wheel Y (N, 8) [N], + left, from states, controls and normal forces.
-
-        Y per wheel = ½ (creep + gravitational-stiffness force of the wheelset) + that wheel's flange
-        force; the static, self-cancelling tread-angle components ±Q tan δ0 are not included.
-        """
-        m = self.model
-        out = np.empty((qpos.shape[0], 8))
-        v = ctrl[:, self._carrier["speed"]]
-        for i in range(4):
-            jy = m.joint(f"wheelset_{i + 1}_y").id
-            jp = m.joint(f"wheelset_{i + 1}_yaw").id
-            r = creep.wheelset_forces(
-                self.creep,
-                qpos[:, jy],
-                qvel[:, jy],
-                qpos[:, jp],
-                qvel[:, jp],
-                ctrl[:, self._carrier[f"y_rail_{i + 1}_left"]],
-                ctrl[:, self._carrier[f"y_rail_{i + 1}_right"]],
-                ctrl[:, self._carrier[f"y_align_rate_{i + 1}"]],
-                v,
-                ctrl[:, self._carrier[f"psi_track_{i + 1}"]],
-                ctrl[:, self._carrier["curvature"]],
-                None if normal is None else normal[:, 2 * i],
-                None if normal is None else normal[:, 2 * i + 1],
-            )
-            half = 0.5 * (r["creep_y"] + r["gravity_y"])
-            out[:, 2 * i] = half + r["flange_left"]
-            out[:, 2 * i + 1] = half + r["flange_right"]
-        return out
+        """Lateral rail force on each wheel Y (N, 8) [N], linear model (:func:`linear_lateral_forces`)."""
+        return linear_lateral_forces(self, qpos, qvel, ctrl, normal)
 
 
 def _rows(inputs, drive: DriveSignals, a: int, b: int):

@@ -86,12 +86,16 @@ def test_live_twin_matches_the_whole_run_stepper():
     """Block-wise inputs on the scenario's profile vs the whole-run precomputation, through a cant ramp.
 
     Different code paths (route tables from padded windows): tolerance 1e-6 m/s^2 and 1e-7 rad/s
-    (measured 4e-7 and 2e-8).
+    (measured 3e-7 and 2e-8). With the linear contact: the profile contact's iterative solves (rail
+    deflection to 1e-7 m) are not smooth at that level, so two input paths 1e-9 apart part by 1e-4 m/s²
+    once a wheel's solve takes another iteration; the inputs are what this compares.
     """
+    from cabsim.track.adhesion import ContactSpec
     from cabsim.vehicle.twin import Twin
 
     sc = load_scenario(SCENARIOS_DIR / "default.toml")
-    sc = sc.replace(route=sc.route[1:], duration=0.6)  # starts in the transition: cant and curvature ramp
+    # starts in the transition: cant and curvature ramp
+    sc = sc.replace(route=sc.route[1:], duration=0.6, contact=ContactSpec(model="linear"))
     twin = Twin.load()
     inputs = build_inputs(sc, twin.axle_positions)
     whole = twin.stepper(inputs)

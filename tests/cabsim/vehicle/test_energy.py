@@ -4,7 +4,9 @@ Stored energy: kinetic + gravity + tendon springs (suspension and track, MuJoCo'
 checked) + the elastic energy of each wheel's Hertz-pad series element, N0²/(2 k_p) + (2/5) N0 δ
 (pad: force N0 at compression N0/k_p; Hertz: ∫ C_H δ^1.5 dδ = (2/5) C_H δ^2.5). Its derivative with the
 approach is N0, so the contact force N = N0 − c_p β² (ẇ − ż_s) of wheel_rail/vertical.py dissipates
-c_p β² (ẇ − ż_s)² and the lateral creep and flange forces do the work Σ F q̇ of the wheelset terms.
+c_p β² (ẇ − ż_s)² and the creep and flange forces do the work Σ F q̇ of the wheelset terms (lateral,
+yaw, longitudinal, spin); the drive's torque T on each axle, reacted on its bogie, puts in
+T (Ω − θ̇_bogie) (here the speed control acting on the carbody's longitudinal deviation).
 """
 
 import mujoco
@@ -13,6 +15,7 @@ import numpy as np
 from cabsim.vehicle import creep
 from cabsim.vehicle.parameters import GRAVITY
 from cabsim.vehicle.results import WHEELS
+from cabsim.vehicle.wheel_rail.traction import drive_force, slip_gain, wheelset_slip
 from cabsim.vehicle.wheel_rail.vertical import spring_forces
 
 
@@ -30,13 +33,18 @@ def test_energy_decrease_equals_damper_pad_and_creep_work(twin):
         ("carbody_y", 0.01),
         ("bogie_1_z", 0.003),
         ("bogie_2_pitch", 0.002),
+        ("carbody_x", 0.05),
+        ("wheelset_2_x", 0.001),
     ]:
         d.qpos[m.joint(name).qposadr[0]] = value
     full = np.zeros((m.nv, m.nv))
     wheels = [(m.joint(f"wheelset_{w[0]}_z").id, m.joint(f"wheelset_{w[0]}_roll").id,
                cp.contact_half_spacing * (1 if w.endswith("left") else -1),
                m.joint(f"track_{w}_sleeper_z").id) for w in WHEELS]  # fmt: skip
-    lateral = [(m.joint(f"wheelset_{i}_y").id, m.joint(f"wheelset_{i}_yaw").id) for i in range(1, 5)]
+    lateral = [(m.joint(f"wheelset_{i}_y").id, m.joint(f"wheelset_{i}_yaw").id, m.joint(f"wheelset_{i}_x").id,
+                m.joint(f"wheelset_{i}_spin").id, m.joint(f"bogie_{1 if i <= 2 else 2}_pitch").id)
+               for i in range(1, 5)]  # fmt: skip
+    jc = m.joint("carbody_x").id
 
     def contact_state():
         w = np.array([d.qpos[jz] + arm * d.qpos[jr] for jz, jr, arm, _ in wheels])
@@ -63,10 +71,15 @@ def test_energy_decrease_equals_damper_pad_and_creep_work(twin):
         kt = 1.5 * cv.hertz_constant * np.sqrt(delta)
         pads = np.sum(cv.pad_damping * (kt / (kt + cv.pad_stiffness)) ** 2 * (wd - zsd) ** 2)
         creep_work = 0.0
-        for jy, jp in lateral:
+        force = drive_force(twin.drive_numeric, 0.0, d.qpos[jc], d.qvel[jc])
+        for jy, jp, jx, js, jb in lateral:
             r = creep.wheelset_forces(cp, d.qpos[jy], d.qvel[jy], d.qpos[jp], d.qvel[jp],
-                                      0.0, 0.0, 0.0, 30.0)  # fmt: skip
+                                      0.0, 0.0, 0.0, 30.0, xd=d.qvel[jx], spin_rate=d.qvel[js])  # fmt: skip
             creep_work += float(r["force_y"]) * d.qvel[jy] + float(r["moment_z"]) * d.qvel[jp]
+            creep_work += float(r["force_x"]) * d.qvel[jx] + float(r["moment_spin"]) * d.qvel[js]
+            slip = wheelset_slip(d.qvel[jx], d.qvel[js], cp.wheel_radius, 30.0)
+            torque = 0.25 * cp.wheel_radius * force * slip_gain(twin.drive_numeric, force, slip)
+            creep_work += torque * (d.qvel[js] - d.qvel[jb])
         return tendons + pads - creep_work
 
     m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY

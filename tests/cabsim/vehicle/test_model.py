@@ -30,7 +30,9 @@ def test_every_element_named(twin):
         for i in range(start, count):
             assert mujoco.mj_id2name(m, obj, i), (obj, i)
     assert m.nv >= 27  # at least the seed model's 27 DOF
-    assert m.nv == 32 + 16  # vehicle 32 + under each of the 8 wheels a sleeper and a ballast mass
+    # vehicle 32, under each of the 8 wheels a sleeper and a ballast mass (16), the bogies' and wheelsets'
+    # longitudinal slides (6) and the wheelsets' spin (4)
+    assert m.nv == 32 + 16 + 6 + 4
 
 
 def test_home_is_static_equilibrium(twin):

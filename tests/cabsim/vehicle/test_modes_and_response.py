@@ -40,11 +40,18 @@ def test_carbody_and_bogie_modes_in_reference_bands(table):
 
 
 def test_modes_agree_with_linear_vertical_model(table):
-    lin = linear_vertical.natural_frequencies()
-    # carbody pitch and bounce (undamped, linear model) vs damped MuJoCo modes: within 3 %
+    # carbody bounce (undamped, linear model: the mode with the largest kinetic-energy share in z_c) vs the
+    # damped MuJoCo mode: within 3 %
+    mass, _, k, _, _ = linear_vertical.matrices()
+    lam, vec = np.linalg.eig(np.linalg.solve(mass, k))
+    share = np.diag(mass)[:, None] * np.abs(vec) ** 2
+    share /= share.sum(axis=0)
+    j = int(np.argmax(share[linear_vertical.NAMES.index("z_c")]))
+    assert share[linear_vertical.NAMES.index("z_c"), j] > 0.5
+    f_lin = np.sqrt(abs(lam[j].real)) / (2 * np.pi)
     bounce = _first(table, "carbody bounce")
     z = bounce.damping_ratio
-    assert bounce.frequency / np.sqrt(1 - z * z) == pytest.approx(lin[1], rel=0.03)
+    assert bounce.frequency / np.sqrt(1 - z * z) == pytest.approx(f_lin, rel=0.03)
 
 
 def test_hunting_speed_above_1_1_times_vmax(twin):

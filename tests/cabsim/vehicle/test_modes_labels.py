@@ -43,13 +43,14 @@ def _match(rows, lam):
 
 def test_every_eigenvalue_is_in_the_table(case, twin):
     _, rows, lam, _ = case
-    assert sum(r.eigenvalues for r in rows) == 2 * twin.model.nv == 96
+    # 2 n_v less the four cyclic spin angles (modes module docstring)
+    assert sum(r.eigenvalues for r in rows) == 2 * twin.model.nv - 4 == 112
     # the rows give back the eigenvalues of A_d themselves (as a multiset), not only their number
     got = np.sort_complex(np.round(_row_eigenvalues(rows), 6))
     want = np.sort_complex(np.round(lam, 6))
     assert np.abs(got - want).max() < 1e-5 * np.abs(want).max()
     text = modes.format_table(rows)
-    assert "96 eigenvalues" in text and "none left out" in text
+    assert "112 eigenvalues" in text and "none left out" in text
 
 
 def test_real_and_heavily_damped_poles_get_no_mode_name(case):
@@ -63,7 +64,9 @@ def test_real_and_heavily_damped_poles_get_no_mode_name(case):
     # no "0.001 Hz, ζ = 1.000" mode in the oscillatory part any more
     assert min(r.frequency for r in rows if r.oscillatory) > 0.5
     slow = [r for r in rows if not r.oscillatory]
-    assert slow and all(r.growth_rate < -100.0 for r in slow)  # creep relaxations, τ ≈ 1-3 ms
+    # creep relaxations, τ ≈ 1-3 ms, but for the speed control's slow longitudinal loop (0.1 Hz, ζ = 1)
+    assert slow and all(r.growth_rate < -100.0 or r.dominant_joint.endswith(("_x", "_spin")) for r in slow)
+    assert all(r.growth_rate < 0.0 for r in slow)
     if speed < 25.0:  # 80 km/h: the wheelset yaw creep poles are real
         assert sum(r.eigenvalues for r in slow if r.frequency == 0.0) >= 4
 
@@ -185,7 +188,7 @@ def test_synthetic_system_real_poles_and_unique_names(twin, monkeypatch):
     monkeypatch.setattr(modes, "transition_matrix", lambda tw, v: a_d)
     monkeypatch.setattr(modes, "_mass_diagonal", lambda tw: mass)
     rows = modes.modal_table(twin, 20.0)
-    assert sum(r.eigenvalues for r in rows) == 96
+    assert sum(r.eigenvalues for r in rows) == 112  # the spin angles' rows and columns left out
     # the overdamped roll DOF: real roots −ζω ± ω√(ζ²−1), time constants 1/|σ|, no oscillatory name
     w, z = 2 * np.pi * 1.7, 2.0
     roots = sorted([-z * w + w * np.sqrt(z * z - 1), -z * w - w * np.sqrt(z * z - 1)])

@@ -75,26 +75,31 @@ def test_callback_applies_the_wheelset_contact_forces(twin, backend):
     for i in range(1, 5):
         jy, jp = m.joint(f"wheelset_{i}_y").dofadr[0], m.joint(f"wheelset_{i}_yaw").dofadr[0]
         jz, jr = m.joint(f"wheelset_{i}_z").dofadr[0], m.joint(f"wheelset_{i}_roll").dofadr[0]
+        jx, js = m.joint(f"wheelset_{i}_x").dofadr[0], m.joint(f"wheelset_{i}_spin").dofadr[0]
         wheels = np.zeros((2, WHEEL_SLOTS))
-        fy, fz, mx, mz = wheelset_contact(
+        fy, fz, mx, mz, fx, ms = wheelset_contact(
             twin._contact_numeric, cp.wheel_radius, cp.contact_half_spacing, cp.min_speed,
             d.qpos[jy], d.qvel[jy], d.qpos[jp], d.qvel[jp],
             d.userdata[u[f"y_rail_{i}_left"]], d.userdata[u[f"y_rail_{i}_right"]],
             d.userdata[u[f"y_align_rate_{i}"]], 31.0, d.userdata[u[f"psi_track_{i}"]], 1 / 900.0,
             normal[2 * i - 2], normal[2 * i - 1], d.userdata[u[f"friction_{i}_left"]],
-            d.userdata[u[f"friction_{i}_right"]], wheels,
+            d.userdata[u[f"friction_{i}_right"]], d.qvel[jx], d.qvel[js], wheels,
         )  # fmt: skip
         lin = creep.wheelset_forces(cp, d.qpos[jy], d.qvel[jy], d.qpos[jp], d.qvel[jp],
                                     d.userdata[u[f"y_rail_{i}_left"]], d.userdata[u[f"y_rail_{i}_right"]],
                                     d.userdata[u[f"y_align_rate_{i}"]], 31.0,
                                     d.userdata[u[f"psi_track_{i}"]], 1 / 900.0,
-                                    normal[2 * i - 2], normal[2 * i - 1])  # fmt: skip
+                                    normal[2 * i - 2], normal[2 * i - 1], d.qvel[jx], d.qvel[js])  # fmt: skip
         # nonlinear minus linear on each joint: the two models' contributions (same vertical part)
         tol = dict(rel=1e-9, abs=1e-6)
         assert with_contact[jy] - linear[jy] == pytest.approx(fy - float(lin["force_y"]), **tol)
         assert with_contact[jp] - linear[jp] == pytest.approx(mz - float(lin["moment_z"]), **tol)
         assert with_contact[jz] - linear[jz] == pytest.approx(fz, **tol)
         assert with_contact[jr] - linear[jr] == pytest.approx(mx, **tol)
+        # longitudinal creep: the wheelset's x slide and its spin (the drive torque is the same in both)
+        assert with_contact[jx] - linear[jx] == pytest.approx(fx - float(lin["force_x"]), **tol)
+        assert with_contact[js] - linear[js] == pytest.approx(ms - float(lin["moment_spin"]), **tol)
+        assert abs(fx) > 1.0  # the random state slips longitudinally: the check is not of zeros
         flanged |= bool(wheels[1, 4] > 0.0)
         # each wheel's friction reached the kernel
         assert wheels[0, -1] == pytest.approx(0.1 + 0.04 * (2 * i - 2))

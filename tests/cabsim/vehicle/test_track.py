@@ -21,7 +21,7 @@ import cabsim
 from cabsim.halfcar.parameters import TrackParameters
 from cabsim.paths import ROOT
 from cabsim.track.ballasted import ZHAI_2004
-from cabsim.vehicle import frequency_response, linear_vertical, synthetic_inputs
+from cabsim.vehicle import frequency_response, linear_vertical, modes, synthetic_inputs
 from cabsim.vehicle.parameters import EP09
 
 
@@ -77,7 +77,8 @@ def test_stability_margin_of_the_stiffest_mode(twin):
     assert omega_h == pytest.approx(2 * np.pi * f_lin.max() * twin.dt, rel=0.01)
     assert omega_h < 1.0
     a_d = frequency_response.linearization(twin, 160 / 3.6)[0]
-    assert np.abs(np.linalg.eigvals(a_d)).max() < 1.0
+    keep = np.setdiff1d(np.arange(a_d.shape[0]), modes.spin_dofs(twin))  # the cyclic spin angles: μ = 1
+    assert np.abs(np.linalg.eigvals(a_d[np.ix_(keep, keep)])).max() < 1.0
 
 
 def test_p2_resonance_in_tens_of_hertz(twin):
@@ -85,7 +86,7 @@ def test_p2_resonance_in_tens_of_hertz(twin):
     found in the twin's linearization, and 6 % above Jenkins' one-mass √(Kt/(Mu+Mt))/2π = 23.3 Hz (the
     primary springs add stiffness)."""
     f_lin = linear_vertical.natural_frequencies()
-    p2 = f_lin[(f_lin > 15) & (f_lin < 60)]
+    p2 = f_lin[(f_lin > 20) & (f_lin < 60)]  # (the wheelsets' surge on their axlebox guides: 18.6 Hz)
     assert p2.size == 4 and p2.min() == pytest.approx(24.87, abs=0.05) and p2.max() < 25.2
     mt, kt, _ = jenkins_equivalent()
     one_mass = np.sqrt(kt / (EP09.wheelset_mass / 2 + mt)) / (2 * np.pi)
@@ -95,7 +96,7 @@ def test_p2_resonance_in_tens_of_hertz(twin):
     n = mass.shape[0]
     a_lin = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(mass, k), -np.linalg.solve(mass, c)]])
     lam_lin = np.linalg.eigvals(a_lin)
-    band = (np.abs(lam_lin) > 2 * np.pi * 15) & (np.abs(lam_lin) < 2 * np.pi * 60)
+    band = (np.abs(lam_lin) > 2 * np.pi * 20) & (np.abs(lam_lin) < 2 * np.pi * 60)
     lam_p2 = lam_lin[band & (lam_lin.imag > 0)]
     assert lam_p2.size == 4
     lam = np.linalg.eigvals(frequency_response.continuous_linearization(twin, 160 / 3.6)[0])

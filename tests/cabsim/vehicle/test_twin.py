@@ -9,7 +9,7 @@ import pytest
 
 from cabsim.errors import InputError, SimulationError
 from cabsim.vehicle import creep, synthetic_inputs
-from cabsim.vehicle.parameters import GRAVITY
+from cabsim.vehicle.parameters import EP09, GRAVITY
 from cabsim.vehicle.results import WHEELS
 from tests.cabsim.vehicle.conftest import smooth_ramp
 from tests.tolerances import assert_close_across_paths
@@ -250,6 +250,7 @@ def test_callback_forces_follow_the_documented_equations(twin):
     for w in WHEELS:
         d.userdata[u[f"z_rail_{w}"]] = rng.normal(0, 1e-3)
         d.userdata[u[f"z_rail_rate_{w}"]] = rng.normal(0, 3e-2)
+    d.userdata[u["traction_force"]] = 2.0e4  # [N] the speed profile's effort
     cp = twin.creep
     jy2 = m.joint("wheelset_2_y").qposadr[0]
     d.qpos[jy2] = d.userdata[u["y_rail_2_left"]] + cp.flange_clearance + 1e-3
@@ -289,6 +290,25 @@ def test_callback_forces_follow_the_documented_equations(twin):
                                   d.userdata[u[f"psi_track_{i}"]], kappa)  # fmt: skip
         assert float(r["force_y"]) == pytest.approx(delta[jy], rel=1e-12, abs=1e-9)
         assert float(r["moment_z"]) == pytest.approx(delta[jp], rel=1e-12, abs=1e-9)
+    # longitudinal: F_x = −2 f11 (ẋ − r0 Ω)/v on the x slide, −r0 F_x on the spin hinge; the drive's
+    # torque T = (r0/4) (F_p + clip(−k_x x_c − k_v ẋ_c, ±0.3 M_e)) on each spin hinge (no slip control at
+    # these slips), −T on its bogie's pitch hinge; k_x = M_e ω², k_v = 2 M_e ω at 0.1 Hz
+    r0 = cp.wheel_radius
+    m_e = EP09.total_mass + 4 * (EP09.wheelset_inertia[1] + EP09.drive_inertia) / r0**2
+    w_s = 2 * np.pi * 0.1
+    jc = m.joint("carbody_x").dofadr[0]
+    correction = -m_e * w_s**2 * d.qpos[jc] - 2 * m_e * w_s * d.qvel[jc]
+    torque = 0.25 * r0 * (2.0e4 + np.clip(correction, -0.3 * m_e, 0.3 * m_e))
+    for b in (1, 2):
+        jb = m.joint(f"bogie_{b}_pitch").dofadr[0]
+        assert delta[jb] == pytest.approx(-2 * torque, rel=1e-9)
+        dofs.append(jb)
+    for i in range(1, 5):
+        jx, js = m.joint(f"wheelset_{i}_x").dofadr[0], m.joint(f"wheelset_{i}_spin").dofadr[0]
+        f_x = -2 * cp.f11 * (d.qvel[jx] - r0 * d.qvel[js]) / v
+        assert delta[jx] == pytest.approx(f_x, rel=1e-9)
+        assert delta[js] == pytest.approx(-r0 * f_x + torque, rel=1e-9)
+        dofs += [jx, js]
     # vertical: N = C_H δ^1.5 − c_p β² (ẇ − ż_s) in series with the pad, per wheel
     cv = twin.vertical
     expect = np.zeros(m.nv)
@@ -313,7 +333,7 @@ def test_callback_forces_follow_the_documented_equations(twin):
         expect[js] -= n
         dofs += [jz, jr, js]
     assert lost < 8
-    vert = np.unique(dofs[8:])
+    vert = np.unique(dofs[18:])
     np.testing.assert_allclose(delta[vert], expect[vert], rtol=1e-9, atol=1e-6)
     others = np.setdiff1d(np.arange(m.nv), dofs)
     assert np.all(delta[others] == 0)

@@ -172,7 +172,7 @@ def test_wheelset_forces_mirror_and_restore() -> None:
 
     def forces(y: float) -> np.ndarray:
         return np.array(wheelset_contact(numeric, 0.625, 0.75, 10.0, y, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 30.0,
-                                         0.0, 0.0, 1e5, 1e5, 0.35, 0.35, wheels))
+                                         0.0, 0.0, 1e5, 1e5, 0.35, 0.35, 0.0, 0.0, wheels))
 
     centred = forces(0.0)
     assert np.abs(centred[[0, 2, 3]]).max() < 1e-6 * 1e5
