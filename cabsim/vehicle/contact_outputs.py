@@ -38,7 +38,10 @@ def recorded_outputs(twin: Twin, sensordata: np.ndarray) -> dict[str, np.ndarray
     Read from the recorded sensor rows (the sensors of the first substep of each sample: the callback's
     values at the sample's state and inputs).
     """
-    return {name: sensordata[:, cols] for name, cols in creep.output_columns(twin.model).items()}
+    cols = creep.output_columns(twin.model)
+    first = int(cols[creep.WHEEL_OUTPUTS[0]][0])
+    block = sensordata[:, first : first + creep.N_OUTPUTS].reshape(-1, 8, len(creep.WHEEL_OUTPUTS))
+    return {name: block[:, :, j] for j, name in enumerate(creep.WHEEL_OUTPUTS)}  # views
 
 
 def recomputed_outputs(twin: Twin, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray, normal: np.ndarray

@@ -74,7 +74,7 @@ def drive_signals(twin: Twin, inputs: TrackInputs) -> DriveSignals:
     v = np.asarray(inputs.speed, dtype=float)
     kappa_in = np.asarray(inputs.curvature, dtype=float)
     phi_in = np.asarray(inputs.cant_angle, dtype=float)
-    ctrl = np.zeros((twin.ncontrol, n)).T  # column-major: filled column by column below
+    ctrl = np.zeros((twin.drive_columns, n)).T  # column-major: filled column by column below
     z = np.asarray(inputs.z_rail, dtype=float)
     zr = np.asarray(inputs.z_rail_rate, dtype=float)
     # track twist: the rails under axle a are rolled by φ(s + a) − φ(s) relative to the frame F.
@@ -179,7 +179,8 @@ def drive_signals(twin: Twin, inputs: TrackInputs) -> DriveSignals:
     # the frame's load at the seat (for f = r − R_sᵀ l_seat)
     carbody_load = frame_load(*twin.parameters.seat_position)
     frame_rate = omega
-    return DriveSignals(np.ascontiguousarray(ctrl), carbody_load, frame_rate, substeps, zr[0].copy())
+    return DriveSignals(np.ascontiguousarray(ctrl), carbody_load, frame_rate, substeps, zr[0].copy(),
+                        twin.ncontrol)
 
 def route_table(twin: Twin, s: np.ndarray, values: np.ndarray, axle_values) -> tuple[np.ndarray, np.ndarray]:
     """Return (σ, value) samples along the route, increasing σ.

@@ -40,7 +40,7 @@ def check_divergence(m: mujoco.MjModel, joint_names: list[str], qpos, qvel, sens
         | ~np.isfinite(qvel).all(axis=1)
         | ~np.isfinite(sensordata).all(axis=1)
     )
-    over = np.abs(np.nan_to_num(qpos, nan=np.inf)) > divergence_limits(m)
+    over = ~(np.abs(qpos) <= divergence_limits(m))  # NaN counts as over
     bad |= over.any(axis=1)
     if bad.any():
         k = int(np.argmax(bad))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 WHEELS = tuple(f"{i}_{s}" for i in range(1, 5) for s in ("left", "right"))
@@ -76,27 +77,41 @@ class TwinResult:
 class DriveSignals:
     """Everything a run needs per step, precomputed from the track inputs (see :meth:`Twin.drive`)."""
 
-    ctrl: np.ndarray  # (N, ncontrol) control vectors [ctrl | qfrc_applied | userdata] on the input clock
+    ctrl: np.ndarray  # (N, ≤ ncontrol) leading columns of the control vectors [ctrl | qfrc_applied |
+    #                   userdata] on the input clock; the columns after them are 0 at every sample
     carbody_load: np.ndarray  # (N, 3) l of the frame at the driver seat [m/s²] in the track frame
     frame_rate: np.ndarray  # (N, 3) ω_F [rad/s] in the track frame
     substeps: int  # model steps per input sample
     rail_rate0: np.ndarray  # (8,) vertical rail rates at t = 0 [m/s] (initial wheelset velocities)
+    width: int = 0  # ncontrol, the whole control vector's length (0: ctrl's own width)
 
     def fine_ctrl(self, start: int, stop: int) -> np.ndarray:
         """Return the controls of input samples [start, stop) on the model clock, linearly interpolated.
 
         Substep j of sample k gets u_k + (j/n)(u_{k+1} − u_k) (u_{N} := u_{N−1}); shape ((stop−start) n,
-        ncontrol).
+        ncontrol), the columns beyond ``ctrl`` 0.
         """
         n = self.substeps
-        u = self.ctrl[start:stop]
-        last = self.ctrl.shape[0] - 1
-        nxt = self.ctrl[start + 1 : stop + 1]
-        if stop > last:  # u_N := u_{N-1}
-            nxt = np.concatenate([nxt, self.ctrl[last:]])
-        step = nxt - u
-        out = np.empty((u.shape[0], n, u.shape[1]))
+        out = np.zeros(((stop - start) * n, max(self.width, self.ctrl.shape[1])))
+        _interpolate(self.ctrl, start, stop, n, out)
+        return out
+
+    def row(self, k: int) -> np.ndarray:
+        """Return the whole control vector (ncontrol,) of input sample k."""
+        out = np.zeros(max(self.width, self.ctrl.shape[1]))
+        out[: self.ctrl.shape[1]] = self.ctrl[k]
+        return out
+
+
+@numba.njit(cache=True)
+def _interpolate(ctrl, start, stop, n, out):
+    """Row (k − start) n + j of ``out`` = u_k + (j/n)(u_{k+1} − u_k), k in [start, stop) (DriveSignals)."""
+    last = ctrl.shape[0] - 1
+    for k in range(start, stop):
+        nk = min(k + 1, last)
         for j in range(n):
-            np.multiply(step, j / n, out=out[:, j])
-            out[:, j] += u
-        return out.reshape(-1, u.shape[1])
+            frac = j / n
+            row = (k - start) * n + j
+            for c in range(ctrl.shape[1]):
+                u = ctrl[k, c]
+                out[row, c] = u + frac * (ctrl[nk, c] - u)

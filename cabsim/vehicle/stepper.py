@@ -280,7 +280,8 @@ class TwinStepper:
 
         The (n, nq), (n, nv) and (n, nsensordata) histories become ``numpy.memmap`` arrays on unlinked
         temporary files: the same numbers, the pages go to reclaimable page cache instead of process memory
-        (680 B per step, 2.4 GB per simulated hour at 1 kHz). Call before the first :meth:`step`; the files
+        (1448 B per step: 48 + 48 + 85 values, the sensors with the callback's wheel outputs; 5.2 GB per
+        simulated hour at 1 kHz). Call before the first :meth:`step`; the files
         are closed (and so deleted) by :meth:`close`.
         """
         import tempfile

@@ -106,6 +106,10 @@ class Twin:
             raise SimulationError(
                 f"ep09 model: control vector of {self.ncontrol} values, expected {user0 + m.nuserdata}"
             )
+        # the drive keeps the columns before the callback's outputs block, the tail of userdata (0 in every
+        # control vector: the callback writes it each step)
+        out = int(m.numeric(creep.CREEP_NUMERIC).data[creep.OUTPUT_ADDRESS])
+        self.drive_columns = user0 + out if out + creep.N_OUTPUTS == m.nuserdata else self.ncontrol
         self.dt = float(m.opt.timestep)
         self._seat = {
             n: slice(
@@ -200,7 +204,7 @@ class Twin:
         """
         m = self.model
         d = self.home_data()
-        self.set_controls(d, drive.ctrl[0])
+        self.set_controls(d, drive.row(0))
         # first guess: wheelsets sit on their rails (the static approach is kept: every wheel in contact)
         b0 = self.parameters.contact_half_spacing
         zc = self._carrier
@@ -395,7 +399,7 @@ class Twin:
         n = qpos.shape[0]
         f, omega = self.seat_signal(sensordata, drive, slice(0, n))
         wheels = recorded_outputs(self, sensordata)  # the callback's values at the sample times
-        contact = self.contact_outputs(qpos, qvel, drive.ctrl, wheels["normal"], wheels)
+        contact = self.contact_outputs(qpos, qvel, drive.ctrl, wheels["normal"].copy(), wheels)
         lateral = contact.pop("wheel_y")
         q = contact.pop("wheel_q")
         q0 = self.static_wheel_load

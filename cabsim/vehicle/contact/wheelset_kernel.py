@@ -148,14 +148,34 @@ def split_normal(table, lo, w, load):
 
 
 @numba.njit(cache=True)
+def one_point_push(table, shift, load):
+    """(G [N], dG/dd [N/m], True) where one point carries the whole load Q, else (0, 0, False).
+
+    One point (the other's gap CLEAR_GAP or more apart, as :func:`split_normal`): N = Q / cos γ, so
+    G = N sin γ = Q tan γ, with γ interpolated linearly in d: dG/dd = Q (1 + tan² γ) dγ/dd (0 where the
+    table is held at its ends).
+    """
+    n = int(table[0])
+    pos = (shift - table[1]) / table[2]
+    lo, w = row_position(table, shift)
+    g0, g1 = field(table, lo, w, 0), field(table, lo, w, NF)
+    if abs(g1 - g0) < CLEAR_GAP:
+        return 0.0, 0.0, False
+    j = 2 if g0 < g1 else NF + 2
+    t = math.tan(field(table, lo, w, j))
+    slope = (table[lo + ROW + j] - table[lo + j]) / table[2] if 0.0 < pos < n - 1 else 0.0
+    return load * t, load * (1.0 + t * t) * slope, True
+
+
+@numba.njit(cache=True)
 def inward_force(table, shift, load):
     """Return G = Σ N_i sin γ_i [N]: the normal forces' push of the rail on the wheel towards the centre."""
     if load <= 0.0:
         return 0.0
+    push, _, single = one_point_push(table, shift, load)
+    if single:
+        return push
     lo, w = row_position(table, shift)
-    g0, g1 = field(table, lo, w, 0), field(table, lo, w, NF)
-    if abs(g1 - g0) >= CLEAR_GAP:  # one point carries Q (split_normal): N sin γ = Q tan γ
-        return load * math.tan(field(table, lo, w, 2 if g0 < g1 else NF + 2))
     n0, n1 = split_normal(table, lo, w, load)
     g = n0 * math.sin(field(table, lo, w, 2)) if n0 > 0.0 else 0.0
     return g + n1 * math.sin(field(table, lo, w, NF + 2)) if n1 > 0.0 else g
@@ -165,8 +185,10 @@ def inward_force(table, shift, load):
 def rail_shift(table, shift, load, rail_stiffness):
     """Shift d_e [m] of the wheel relative to its laterally deflected rail (module docstring).
 
-    Solves h(d_e) = d_e − d + G(d_e)/k_r = 0 by the Illinois variant of regula falsi to RAIL_TOLERANCE
-    on h or on the bracket's width, in at most RAIL_STEPS steps. Bracket: [d − G(d)/k_r, d], the
+    Solves h(d_e) = d_e − d + G(d_e)/k_r = 0: where one point carries the load, by Newton's method to a
+    step of RAIL_TOLERANCE (:func:`one_point_push`); otherwise, or where that leaves the one-point region,
+    by the Illinois variant of regula falsi to RAIL_TOLERANCE on h or on the bracket's width, in at most
+    RAIL_STEPS steps each. Bracket: [d − G(d)/k_r, d], the
     fixed-point step's interval (h ≤ 0 at its left end wherever G does not decrease towards the rail);
     otherwise [d − 3 Q/k_r, d] (G ≤ 3 Q: contact angles below 71.5°). k_r ≤ 0: rigid rail, d_e = d.
     Known limit: with the wheel pressed onto the flange flank (shift d beyond ≈ 6.5 mm, h' up to ≈ 100)
@@ -174,9 +196,23 @@ def rail_shift(table, shift, load, rail_stiffness):
     """
     if rail_stiffness <= 0.0 or load <= 0.0:
         return shift
-    g_hi = inward_force(table, shift, load) / rail_stiffness
+    push, slope, single = one_point_push(table, shift, load)
+    g_hi = (push if single else inward_force(table, shift, load)) / rail_stiffness
     if g_hi <= 0.0:
         return shift
+    # one point carrying Q: Newton's method on h (h' = 1 + G'/k_r from the table's slope), ended by a
+    # step of at most RAIL_TOLERANCE (quadratic convergence: the root is then far closer than that);
+    # where it meets a two-point contact or h' ≤ 0, the bracketed solve below
+    x, h, dh = shift, g_hi, 1.0 + slope / rail_stiffness
+    for _ in range(RAIL_STEPS):
+        if not single or dh <= 0.0:
+            break
+        step = h / dh
+        x -= step
+        if abs(step) <= RAIL_TOLERANCE:
+            return x
+        push, slope, single = one_point_push(table, x, load)
+        h, dh = x - shift + push / rail_stiffness, 1.0 + slope / rail_stiffness
     lo, hi = shift - g_hi, shift
     h_lo = inward_force(table, lo, load) / rail_stiffness - g_hi
     h_hi = g_hi

@@ -71,7 +71,7 @@ def test_python_backend_fills_the_same_sensor(twin, flanging_inputs):
     m = twin.model
     drive = twin.drive(flanging_inputs)
     d = twin.initial_data(drive)
-    twin.set_controls(d, drive.ctrl[500])
+    twin.set_controls(d, drive.row(500))
     out = {}
     for backend in ("python", "numba"):
         creep.use_backend(backend)
