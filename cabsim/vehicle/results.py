@@ -85,14 +85,16 @@ class DriveSignals:
     rail_rate0: np.ndarray  # (8,) vertical rail rates at t = 0 [m/s] (initial wheelset velocities)
     width: int = 0  # ncontrol, the whole control vector's length (0: ctrl's own width)
 
-    def fine_ctrl(self, start: int, stop: int) -> np.ndarray:
+    def fine_ctrl(self, start: int, stop: int, out: np.ndarray | None = None) -> np.ndarray:
         """Return the controls of input samples [start, stop) on the model clock, linearly interpolated.
 
         Substep j of sample k gets u_k + (j/n)(u_{k+1} − u_k) (u_{N} := u_{N−1}); shape ((stop−start) n,
-        ncontrol), the columns beyond ``ctrl`` 0.
+        ncontrol), the columns beyond ``ctrl`` 0. ``out``: an array of that shape to fill instead (its
+        columns beyond ``ctrl`` are left as they are: zeros, for the same result).
         """
         n = self.substeps
-        out = np.zeros(((stop - start) * n, max(self.width, self.ctrl.shape[1])))
+        if out is None:
+            out = np.zeros(((stop - start) * n, max(self.width, self.ctrl.shape[1])))
         _interpolate(self.ctrl, start, stop, n, out)
         return out
 

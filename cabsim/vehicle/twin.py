@@ -282,22 +282,22 @@ class Twin:
         x = np.empty(mujoco.mj_stateSize(m, spec))
         mujoco.mj_getState(m, d, x, spec)
         nq, nv = m.nq, m.nv
-        qpos = np.empty((n, nq))
-        qvel = np.empty((n, nv))
-        sens = np.empty((n, m.nsensordata))
+        qpos, qvel, sens = np.empty((n, nq)), np.empty((n, nv)), np.empty((n, m.nsensordata))
         per_chunk = max(1, round(chunk_seconds / (ns * self.dt)))
-        starts = range(0, n, per_chunk)
+        steps = per_chunk * ns  # buffers reused by every chunk (rollout's checks would copy and allocate)
+        ubuf, sbuf, ybuf = (np.zeros((1, steps, w)) for w in (self.ncontrol, x.size, m.nsensordata))
         show = progress if progress is not None else n * ns * self.dt > 60.0
         creep.require_installed()
         t0 = _time.perf_counter()
         warm = d.qacc_warmstart.copy()
         lift = derailment.DerailmentMonitor()
-        for a in tqdm(starts, desc="ep09 twin", unit="chunk", disable=not show):
+        for a in tqdm(range(0, n, per_chunk), desc="ep09 twin", unit="chunk", disable=not show):
             b = min(a + per_chunk, n)
-            u = drive.fine_ctrl(a, b)
+            k = (b - a) * ns
+            drive.fine_ctrl(a, b, out=ubuf[0, :k])
             state, sensordata = rollout.rollout(
-                m, d, x[None, :], u[None, :, :], control_spec=self.control_spec,
-                initial_warmstart=warm[None, :],
+                [m], [d], x[None, :], ubuf[:, :k], control_spec=self.control_spec, nstep=k,
+                initial_warmstart=warm[None, :], state=sbuf[:, :k], sensordata=ybuf[:, :k], skip_checks=True,
             )  # fmt: skip
             state, sensordata = state[0], sensordata[0]
             # the rollout records the state after each step and that step's sensors (evaluated before
