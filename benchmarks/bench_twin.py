@@ -2,8 +2,9 @@
 
 Whole run = twin.run_inputs (controls from the track inputs, static equilibrium, mujoco.rollout with the
 compiled creep callback, outputs). Bare = mujoco.rollout of the same model, same number of steps, constant
-controls, the creep callback removed, no input or output processing. Building the track inputs (spectra
-realization, route) is timed separately. Warm-up run first, then the median of --repeats.
+controls, the creep callbacks (passive forces, wheel-output sensor) removed, no input or output
+processing. Building the track inputs (spectra realization, route) is timed separately. Warm-up run
+first, then the median of --repeats.
 
     python benchmarks/bench_twin.py [--distance 10000] [--repeats 3] [--contact nonlinear|linear]
                                     [--save out.json] [--compare old.json]
@@ -34,7 +35,8 @@ def bare_rollout(twin: Twin, nstep: int, chunk: int = 20_000) -> float:
     x = np.empty(mujoco.mj_stateSize(m, spec))
     mujoco.mj_getState(m, d, x, spec)
     u = np.zeros((1, chunk, m.nu))
-    mujoco.set_mjcb_passive(None)  # bare: no creep forces
+    mujoco.set_mjcb_passive(None)  # bare: no creep forces, no wheel outputs
+    mujoco.set_mjcb_sensor(None)
     try:
         t0 = time.perf_counter()
         done = 0
