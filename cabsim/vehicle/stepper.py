@@ -280,7 +280,7 @@ class TwinStepper:
 
         The (n, nq), (n, nv) and (n, nsensordata) histories become ``numpy.memmap`` arrays on unlinked
         temporary files: the same numbers, the pages go to reclaimable page cache instead of process memory
-        (1448 B per step: 48 + 48 + 85 values, the sensors with the callback's wheel outputs; 5.2 GB per
+        (1608 B per step: 58 + 58 + 85 values, the sensors with the callback's wheel outputs; 5.8 GB per
         simulated hour at 1 kHz). Call before the first :meth:`step`; the files
         are closed (and so deleted) by :meth:`close`.
         """
