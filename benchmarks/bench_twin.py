@@ -4,7 +4,8 @@ Whole run = twin.run_inputs (controls from the track inputs, static equilibrium,
 compiled creep callback, outputs). Bare = mujoco.rollout of the same model, same number of steps, constant
 controls, the creep callbacks (passive forces, wheel-output sensor) removed, no input or output
 processing. Building the track inputs (spectra realization, route) is timed separately. Warm-up run
-first, then the median of --repeats.
+first, then the median of --repeats, in wall-clock time and in the process's CPU time (less sensitive to
+the machine's other jobs).
 
     python benchmarks/bench_twin.py [--distance 10000] [--repeats 3] [--contact nonlinear|linear]
                                     [--save out.json] [--compare old.json]
@@ -28,7 +29,8 @@ from cabsim.track.adhesion import CONTACT_MODELS, DEFAULT_CONTACT_MODEL, Contact
 from cabsim.vehicle import Twin, creep
 
 
-def bare_rollout(twin: Twin, nstep: int, chunk: int = 20_000) -> float:
+def bare_rollout(twin: Twin, nstep: int, chunk: int = 20_000) -> tuple[float, float]:
+    """Return (wall, CPU) seconds of rolling the model out bare for ``nstep`` steps."""
     m = twin.model
     d = twin.home_data()
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -38,14 +40,14 @@ def bare_rollout(twin: Twin, nstep: int, chunk: int = 20_000) -> float:
     mujoco.set_mjcb_passive(None)  # bare: no creep forces, no wheel outputs
     mujoco.set_mjcb_sensor(None)
     try:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         done = 0
         while done < nstep:
             k = min(chunk, nstep - done)
             state, _ = rollout.rollout(m, d, x[None], u[:, :k])
             x = state[0, -1].copy()
             done += k
-        return time.perf_counter() - t0
+        return time.perf_counter() - t0, time.process_time() - c0
     finally:
         creep.install()
 
@@ -76,12 +78,16 @@ def main() -> int:
     nstep = round(sim_time / twin.dt)
     twin.run_inputs(inputs, chunk_seconds=10.0)  # warm-up (compiles the callback on first use)
     bare_rollout(twin, 20_000)
-    whole, bare, parts = [], [], []
+    whole, bare, parts, cpu_whole, cpu_bare = [], [], [], [], []
     for _ in range(args.repeats):
+        c0 = time.process_time()
         r = twin.run_inputs(inputs, progress=False)
+        cpu_whole.append(time.process_time() - c0)
         whole.append(r.info["wall_time_s"])
         parts.append(r.info["timings_s"])
-        bare.append(bare_rollout(twin, nstep))
+        wall, cpu = bare_rollout(twin, nstep)
+        bare.append(wall)
+        cpu_bare.append(cpu)
     res = {
         "distance_m": args.distance,
         "sim_time_s": sim_time,
@@ -92,6 +98,8 @@ def main() -> int:
         "bare_s": statistics.median(bare),
         "bare_spread_s": max(bare) - min(bare),
         "parts_s": {k: statistics.median(p[k] for p in parts) for k in parts[0]},
+        "cpu_whole_run_s": statistics.median(cpu_whole),
+        "cpu_bare_s": statistics.median(cpu_bare),
         "backend": r.info["backend"],
         "load_average": os.getloadavg()[0],
     }
@@ -99,6 +107,7 @@ def main() -> int:
     res["real_time_factor_bare"] = sim_time / res["bare_s"]
     res["ratio_whole_over_bare"] = res["whole_run_s"] / res["bare_s"]
     res["us_per_model_step_bare"] = 1e6 * res["bare_s"] / nstep
+    res["cpu_ratio_whole_over_bare"] = res["cpu_whole_run_s"] / res["cpu_bare_s"]
     print(
         f"EP09 twin ({args.contact} contact), {args.distance / 1000:g} km at 160 km/h, FRA class 6, "
         f"{nstep} steps "
@@ -115,6 +124,11 @@ def main() -> int:
         f"(spread {res['bare_spread_s']:.2f})  real-time factor {res['real_time_factor_bare']:.1f}x"
     )
     print(f"  ratio whole / bare              : {res['ratio_whole_over_bare']:8.2f}  (floor <= 2)")
+    print(
+        f"  process CPU time (median)       : whole {res['cpu_whole_run_s']:.2f} s "
+        f"({sim_time / res['cpu_whole_run_s']:.1f}x), bare {res['cpu_bare_s']:.2f} s, "
+        f"ratio {res['cpu_ratio_whole_over_bare']:.2f}"
+    )
     print(
         "  where the whole run's time goes : "
         + ", ".join(f"{k} {v:.2f} s" for k, v in res["parts_s"].items())
