@@ -108,6 +108,11 @@ def main() -> int:
     res["ratio_whole_over_bare"] = res["whole_run_s"] / res["bare_s"]
     res["us_per_model_step_bare"] = 1e6 * res["bare_s"] / nstep
     res["cpu_ratio_whole_over_bare"] = res["cpu_whole_run_s"] / res["cpu_bare_s"]
+    # each repeat's whole run over the bare stepping right after it (the machine's speed drifts less
+    # between the two than over the whole benchmark)
+    pairs = [w / b for w, b in zip(whole, bare, strict=True)]
+    res["ratio_per_repeat"] = pairs
+    res["ratio_per_repeat_median"] = statistics.median(pairs)
     print(
         f"EP09 twin ({args.contact} contact), {args.distance / 1000:g} km at 160 km/h, FRA class 6, "
         f"{nstep} steps "
@@ -124,6 +129,8 @@ def main() -> int:
         f"(spread {res['bare_spread_s']:.2f})  real-time factor {res['real_time_factor_bare']:.1f}x"
     )
     print(f"  ratio whole / bare              : {res['ratio_whole_over_bare']:8.2f}  (floor <= 2)")
+    print(f"  per repeat (whole, then bare)   : {', '.join(f'{r:.2f}' for r in pairs)}  "
+          f"median {res['ratio_per_repeat_median']:.2f}")
     print(
         f"  process CPU time (median)       : whole {res['cpu_whole_run_s']:.2f} s "
         f"({sim_time / res['cpu_whole_run_s']:.1f}x), bare {res['cpu_bare_s']:.2f} s, "
