@@ -14,16 +14,25 @@ def smooth_ramp(s, length):
     return x * x * (3 - 2 * x)
 
 
-@pytest.fixture(scope="session")
-def rough_inputs(twin):
-    """3 s at 160 km/h over a deterministic multi-sine irregularity on all four rails."""
+def multisine(amplitude):
+    """Deterministic multi-sine profiles prof(k, s) [m] (k = 0-3: two vertical, two lateral), 3-60 m waves.
+
+    Six sines per profile (seed 7) of amplitude ``amplitude`` / 3 [m] each.
+    """
     rng = np.random.default_rng(7)
     waves = rng.uniform(3.0, 60.0, size=(4, 6))
     phases = rng.uniform(0, 2 * np.pi, size=(4, 6))
 
     def prof(k, s):
-        return 1.5e-3 * np.sum(np.sin(2 * np.pi * s[:, None] / waves[k] + phases[k]), axis=1) / 3
+        return amplitude * np.sum(np.sin(2 * np.pi * s[:, None] / waves[k] + phases[k]), axis=1) / 3
 
+    return prof
+
+
+@pytest.fixture(scope="session")
+def rough_inputs(twin):
+    """3 s at 160 km/h over a deterministic multi-sine irregularity on all four rails."""
+    prof = multisine(1.5e-3)
     return synthetic_inputs(
         duration=3.0,
         dt=0.001,

@@ -14,18 +14,13 @@ import pytest
 
 from cabsim.vehicle import creep, synthetic_inputs
 from cabsim.vehicle.contact_outputs import recomputed_outputs, recorded_outputs
+from tests.cabsim.vehicle.conftest import multisine
 
 
 @pytest.fixture(scope="module")
 def flanging_inputs(twin):
     """1 s at 160 km/h in a 600 m curve over a 3 mm multi-sine irregularity: tread and flange contacts."""
-    rng = np.random.default_rng(7)
-    waves = rng.uniform(3.0, 60.0, size=(4, 6))
-    phases = rng.uniform(0, 2 * np.pi, size=(4, 6))
-
-    def prof(k, s):
-        return 3e-3 * np.sum(np.sin(2 * np.pi * s[:, None] / waves[k] + phases[k]), axis=1) / 3
-
+    prof = multisine(3e-3)
     return synthetic_inputs(duration=1.0, dt=0.001, speed=160 / 3.6, axle_positions=twin.axle_positions,
                             z_rail=lambda w, s: prof(w % 2, s), y_rail=lambda w, s: prof(2 + w % 2, s),
                             curvature=lambda s: np.full_like(s, 1 / 600.0))
