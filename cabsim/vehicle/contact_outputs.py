@@ -103,7 +103,7 @@ def contact_outputs(twin: Twin, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.nda
         np.ascontiguousarray(qpos[:, jx]), np.ascontiguousarray(qvel[:, jx]), wheel_xd, spin_rate)
     nonlinear = np.asarray(col["contact_model"] == creep.CONTACT_NONLINEAR)
     if not nonlinear.any():
-        lateral = twin.lateral_forces(qpos, qvel, ctrl, normal)
+        lateral = linear_lateral_forces(twin, qpos, qvel, ctrl, normal)
         out.update(wheel_q=normal, wheel_y=lateral,
                    **linear_longitudinal(twin, y - y_track, qvel, col, out["wheelset_slip"]))
         # the linear model has no flange geometry: no wheelset_lateral for the derailment test's flange

@@ -1,6 +1,7 @@
 """Start state of the twin: static equilibrium (Newton on qacc(q, q̇ = 0) = 0) and the wheelsets' spin.
 
-Both by Newton's method with finite-difference Jacobians of ``mj_forward``.
+The equilibrium by Newton's method with a finite-difference Jacobian of ``mj_forward``; the spin velocities
+by bisection on the sign of their accelerations.
 """
 
 from __future__ import annotations
