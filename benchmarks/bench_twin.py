@@ -1,11 +1,16 @@
 """Benchmark: EP09 twin, 10 km at 160 km/h on FRA class 6 track, vs the same model stepped bare.
 
 Whole run = twin.run_inputs (controls from the track inputs, static equilibrium, mujoco.rollout with the
-compiled creep callback, outputs). Bare = mujoco.rollout of the same model, same number of steps, constant
-controls, the creep callbacks (passive forces, wheel-output sensor) removed, no input or output
-processing. Building the track inputs (spectra realization, route) is timed separately. Warm-up run
-first, then the median of --repeats, in wall-clock time and in the process's CPU time (less sensitive to
-the machine's other jobs).
+compiled creep callback, outputs). Bare = mujoco.rollout of the same model, same number of steps, the
+creep callbacks (passive forces, wheel-output sensor) removed, no input or output processing: from
+the run's own start state with the run's own control vectors (each chunk's computed outside the timer),
+so that whole / bare is what the twin's code adds to MuJoCo's stepping. Also printed: bare stepping from
+the model's home state with no controls, about 10 % cheaper per step: there the vehicle falls with every
+hinge angle exactly 0 (the same start with the hinges at 1 mrad costs what the run's start costs).
+Building the track inputs (spectra realization, route) is timed separately. Warm-up run first, then
+the median of --repeats, in wall-clock time and in the process's CPU time (less sensitive to the
+machine's other jobs), and the fastest repeat of each (the least disturbed by other jobs on a shared
+machine).
 
     python benchmarks/bench_twin.py [--distance 10000] [--repeats 3] [--contact nonlinear|linear]
                                     [--save out.json] [--compare old.json]
@@ -30,7 +35,7 @@ from cabsim.vehicle import Twin, creep
 
 
 def bare_rollout(twin: Twin, nstep: int, chunk: int = 20_000) -> tuple[float, float]:
-    """Return (wall, CPU) seconds of rolling the model out bare for ``nstep`` steps."""
+    """Return (wall, CPU) seconds of rolling the model out bare for ``nstep`` steps from its home state."""
     m = twin.model
     d = twin.home_data()
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -48,6 +53,45 @@ def bare_rollout(twin: Twin, nstep: int, chunk: int = 20_000) -> tuple[float, fl
             x = state[0, -1].copy()
             done += k
         return time.perf_counter() - t0, time.process_time() - c0
+    finally:
+        creep.install()
+
+
+def bare_rollout_like_run(twin: Twin, inputs, chunk_seconds: float = 10.0) -> tuple[float, float]:
+    """Return (wall, CPU) seconds of rolling the run's start state out with its controls, no callbacks.
+
+    The chunks of :meth:`Twin.run_inputs` (same length, same control vectors, same buffers), only the
+    ``mujoco.rollout`` calls timed.
+    """
+    m = twin.model
+    drive = twin.drive(inputs)
+    d = twin.initial_data(drive)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    x = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, x, spec)
+    n, ns = drive.ctrl.shape[0], drive.substeps
+    per_chunk = max(1, round(chunk_seconds / (ns * twin.dt)))
+    steps = per_chunk * ns
+    ubuf, sbuf, ybuf = (np.zeros((1, steps, w)) for w in (twin.ncontrol, x.size, m.nsensordata))
+    warm = d.qacc_warmstart.copy()
+    wall = cpu = 0.0
+    mujoco.set_mjcb_passive(None)
+    mujoco.set_mjcb_sensor(None)
+    try:
+        for a in range(0, n, per_chunk):
+            b = min(a + per_chunk, n)
+            k = (b - a) * ns
+            drive.fine_ctrl(a, b, out=ubuf[0, :k])
+            t0, c0 = time.perf_counter(), time.process_time()
+            state, _ = rollout.rollout(
+                [m], [d], x[None, :], ubuf[:, :k], control_spec=twin.control_spec, nstep=k,
+                initial_warmstart=warm[None, :], state=sbuf[:, :k], sensordata=ybuf[:, :k], skip_checks=True,
+            )  # fmt: skip
+            wall += time.perf_counter() - t0
+            cpu += time.process_time() - c0
+            x = state[0, -1].copy()
+            warm = d.qacc_warmstart.copy()
+        return wall, cpu
     finally:
         creep.install()
 
@@ -78,66 +122,80 @@ def main() -> int:
     nstep = round(sim_time / twin.dt)
     twin.run_inputs(inputs, chunk_seconds=10.0)  # warm-up (compiles the callback on first use)
     bare_rollout(twin, 20_000)
-    whole, bare, parts, cpu_whole, cpu_bare = [], [], [], [], []
+    whole, parts, cpu_whole, bare, cpu_bare, home = [], [], [], [], [], []
     for _ in range(args.repeats):
         c0 = time.process_time()
         r = twin.run_inputs(inputs, progress=False)
         cpu_whole.append(time.process_time() - c0)
         whole.append(r.info["wall_time_s"])
         parts.append(r.info["timings_s"])
-        wall, cpu = bare_rollout(twin, nstep)
+        wall, cpu = bare_rollout_like_run(twin, inputs)
         bare.append(wall)
         cpu_bare.append(cpu)
+        home.append(bare_rollout(twin, nstep)[0])
+    med = statistics.median
     res = {
         "distance_m": args.distance,
         "sim_time_s": sim_time,
         "model_steps": nstep,
         "track_inputs_s": t_inputs,
-        "whole_run_s": statistics.median(whole),
+        "whole_run_s": med(whole),
         "whole_run_spread_s": max(whole) - min(whole),
-        "bare_s": statistics.median(bare),
+        "bare_s": med(bare),  # from the run's start state with its controls (module docstring)
         "bare_spread_s": max(bare) - min(bare),
-        "parts_s": {k: statistics.median(p[k] for p in parts) for k in parts[0]},
-        "cpu_whole_run_s": statistics.median(cpu_whole),
-        "cpu_bare_s": statistics.median(cpu_bare),
+        "bare_home_s": med(home),  # from the home state, no controls
+        "parts_s": {k: med(p[k] for p in parts) for k in parts[0]},
+        "cpu_whole_run_s": med(cpu_whole),
+        "cpu_bare_s": med(cpu_bare),
         "backend": r.info["backend"],
         "load_average": os.getloadavg()[0],
     }
     res["real_time_factor_whole"] = sim_time / res["whole_run_s"]
     res["real_time_factor_bare"] = sim_time / res["bare_s"]
     res["ratio_whole_over_bare"] = res["whole_run_s"] / res["bare_s"]
+    res["ratio_whole_over_bare_home"] = res["whole_run_s"] / res["bare_home_s"]
     res["us_per_model_step_bare"] = 1e6 * res["bare_s"] / nstep
     res["cpu_ratio_whole_over_bare"] = res["cpu_whole_run_s"] / res["cpu_bare_s"]
     # each repeat's whole run over the bare stepping right after it (the machine's speed drifts less
     # between the two than over the whole benchmark)
-    pairs = [w / b for w, b in zip(whole, bare, strict=True)]
-    res["ratio_per_repeat"] = pairs
-    res["ratio_per_repeat_median"] = statistics.median(pairs)
+    res["ratio_per_repeat"] = [w / b for w, b in zip(whole, bare, strict=True)]
+    res["ratio_per_repeat_median"] = med(res["ratio_per_repeat"])
+    res["whole_run_best_s"] = min(whole)
+    res["bare_best_s"] = min(bare)
+    res["real_time_factor_whole_best"] = sim_time / res["whole_run_best_s"]
+    res["ratio_best_whole_over_best_bare"] = res["whole_run_best_s"] / res["bare_best_s"]
     print(
         f"EP09 twin ({args.contact} contact), {args.distance / 1000:g} km at 160 km/h, FRA class 6, "
-        f"{nstep} steps "
-        f"of {twin.dt * 1e3} ms "
-        f"(load average {res['load_average']:.2f})"
+        f"{nstep} steps of {twin.dt * 1e3} ms (load average {res['load_average']:.2f})"
     )
-    print(f"  track inputs (not in the ratio) : {t_inputs:8.2f} s")
+    print(f"  track inputs (not in the ratio)  : {t_inputs:8.2f} s")
     print(
-        f"  whole twin run (median of {args.repeats})  : {res['whole_run_s']:8.2f} s  "
+        f"  whole twin run (median of {args.repeats})   : {res['whole_run_s']:8.2f} s  "
         f"(spread {res['whole_run_spread_s']:.2f})  real-time factor {res['real_time_factor_whole']:.1f}x"
     )
     print(
-        f"  bare stepping (median)          : {res['bare_s']:8.2f} s  "
+        f"  bare stepping (median)           : {res['bare_s']:8.2f} s  "
         f"(spread {res['bare_spread_s']:.2f})  real-time factor {res['real_time_factor_bare']:.1f}x"
     )
-    print(f"  ratio whole / bare              : {res['ratio_whole_over_bare']:8.2f}  (floor <= 2)")
-    print(f"  per repeat (whole, then bare)   : {', '.join(f'{r:.2f}' for r in pairs)}  "
+    print(f"  ratio whole / bare               : {res['ratio_whole_over_bare']:8.2f}  (floor <= 2)")
+    print(f"  per repeat (whole, then bare)    : {', '.join(f'{x:.2f}' for x in res['ratio_per_repeat'])}  "
           f"median {res['ratio_per_repeat_median']:.2f}")
     print(
-        f"  process CPU time (median)       : whole {res['cpu_whole_run_s']:.2f} s "
+        f"  bare from the home state         : {res['bare_home_s']:8.2f} s (median)  "
+        f"ratio whole / it {res['ratio_whole_over_bare_home']:.2f}"
+    )
+    print(
+        f"  fastest repeat                   : whole {res['whole_run_best_s']:.2f} s "
+        f"({res['real_time_factor_whole_best']:.1f}x), bare {res['bare_best_s']:.2f} s, "
+        f"ratio {res['ratio_best_whole_over_best_bare']:.2f}"
+    )
+    print(
+        f"  process CPU time (median)        : whole {res['cpu_whole_run_s']:.2f} s "
         f"({sim_time / res['cpu_whole_run_s']:.1f}x), bare {res['cpu_bare_s']:.2f} s, "
         f"ratio {res['cpu_ratio_whole_over_bare']:.2f}"
     )
     print(
-        "  where the whole run's time goes : "
+        "  where the whole run's time goes  : "
         + ", ".join(f"{k} {v:.2f} s" for k, v in res["parts_s"].items())
     )
     if args.save:
@@ -147,6 +205,8 @@ def main() -> int:
         with open(args.compare) as fh:
             old = json.load(fh)
         for key in ("whole_run_s", "bare_s", "ratio_whole_over_bare"):
+            if key not in old:
+                continue
             print(f"  {key}: {res[key]:.3f} vs {old[key]:.3f}  (x{res[key] / old[key]:.2f})")
     return 0
 

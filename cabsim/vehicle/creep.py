@@ -186,18 +186,29 @@ def passive_forces(numeric, contact, drive, jnt_qposadr, jnt_dofadr, jnt_user, n
     spin = ids[24:32].reshape((2, 4))
     body = ids[32:]
     if ok:
+        # whole-number roles 1-9 and numbers ≥ 1 only (the others, most joints: role 0, skipped first)
         for j in range(njnt):
-            role, number = jnt_user[j * nuser], jnt_user[j * nuser + 1]
-            if 1.0 <= role <= 4.0 and 1.0 <= number <= 4.0 and role == int(role):
-                wsj[int(role) - 1, int(number) - 1] = j
-            elif role == ROLE_SLEEPER and 1.0 <= number <= 8.0:
-                sleeper[int(number) - 1] = j
-            elif (role == ROLE_SPIN or role == ROLE_LONGITUDINAL) and 1.0 <= number <= 4.0:
-                spin[int(role - ROLE_SPIN), int(number) - 1] = j
-            elif role == ROLE_CARBODY_X and number == 1.0:
-                body[0] = j
-            elif role == ROLE_BOGIE_PITCH and 1.0 <= number <= 2.0:
-                body[int(number)] = j
+            role = jnt_user[j * nuser]
+            if role < ROLE_LATERAL or role > ROLE_BOGIE_PITCH:
+                continue
+            number = jnt_user[j * nuser + 1]
+            r, k = int(role), int(number)
+            if r != role or k != number or k < 1:
+                continue
+            if r <= ROLE_ROLL:
+                if k <= 4:
+                    wsj[r - 1, k - 1] = j
+            elif r == ROLE_SLEEPER:
+                if k <= 8:
+                    sleeper[k - 1] = j
+            elif r <= ROLE_LONGITUDINAL:
+                if k <= 4:
+                    spin[r - int(ROLE_SPIN), k - 1] = j
+            elif r == ROLE_CARBODY_X:
+                if k == 1:
+                    body[0] = j
+            elif k <= 2:
+                body[k] = j
         ok = ids.min() >= 0
     nonlinear = ok and userdata[base + _MODEL] == CONTACT_NONLINEAR
     if nonlinear:

@@ -154,6 +154,8 @@ def _run_start(condition: np.ndarray, s: np.ndarray, carried: np.ndarray) -> tup
     end of the previous block (NaN: none).
     """
     n = condition.shape[0]
+    if not condition.any():  # the usual block: no run at all (a carried run ends at its first sample)
+        return np.full(condition.shape, np.nan), np.full(condition.shape[1], np.nan)
     before = np.vstack([np.isfinite(carried)[None, :], condition[:-1]])
     begins = condition & ~before
     last = np.maximum.accumulate(np.where(begins, np.arange(n)[:, None], -1), axis=0)

@@ -35,12 +35,19 @@ def divergence_limits(m: mujoco.MjModel) -> np.ndarray:
 
 def check_divergence(m: mujoco.MjModel, joint_names: list[str], qpos, qvel, sensordata, time) -> None:
     """Raise SimulationError at the first sample with a non-finite state or a joint beyond its limit."""
+    limits = divergence_limits(m)
+    # column extremes first (the usual outcome: nothing to report); the row search only after a failure.
+    # max and min carry a NaN through and hold an inf, and a comparison with NaN is False, so this
+    # passes only finite states within the limits (an infinite limit: finite values)
+    if len(qpos) and (np.maximum(qpos.max(axis=0), -qpos.min(axis=0)) < limits).all() and all(
+            np.isfinite(a.max()) and np.isfinite(a.min()) for a in (qvel, sensordata)):
+        return
     bad = (
         ~np.isfinite(qpos).all(axis=1)
         | ~np.isfinite(qvel).all(axis=1)
         | ~np.isfinite(sensordata).all(axis=1)
     )
-    over = ~(np.abs(qpos) <= divergence_limits(m))  # NaN counts as over
+    over = ~(np.abs(qpos) <= limits)  # NaN counts as over
     bad |= over.any(axis=1)
     if bad.any():
         k = int(np.argmax(bad))

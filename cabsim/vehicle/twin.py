@@ -312,7 +312,8 @@ class Twin:
             warm = d.qacc_warmstart.copy()
             if not np.isfinite(x).all():
                 break
-            self._check_warnings(d, self._first_bad_time(state, start_time, inputs, a, b, ns))
+            if any(w.number > 0 for w in d.warning):  # the failing step's time only when one is reported
+                self._check_warnings(d, self._first_bad_time(state, start_time, inputs, a, b, ns))
             # wheel lift after each chunk (Q alone, no outputs to assemble): the run stops at a lift
             if lift.update(self._lift_rows(inputs, drive, (qpos, qvel, sens), a, b)) is not None:
                 self._derailment_before(inputs, drive, (qpos, qvel, sens), b)

@@ -70,7 +70,10 @@ def fastsim(a: float, b: float, xi: float, eta: float, phi: float, c11: float, c
     two_nx = 2.0 / nx
     fx = 0.0
     fy = 0.0
-    for j in range(ny):
+    # strips in mirror pairs y, −y (same length, bound and lateral spin increment; only the
+    # longitudinal spin term −φ y/L3 differs): two independent chains per pass; an odd ny's middle
+    # strip (y = 0) alone
+    for j in range((ny + 1) // 2):
         y = -b + (j + 0.5) * dy
         yb = y * inv_b
         rest = 1.0 - yb * yb
@@ -78,7 +81,9 @@ def fastsim(a: float, b: float, xi: float, eta: float, phi: float, c11: float, c
         if ay <= 0.0:
             continue
         dx = ay * two_nx
+        mirrored = 2 * j + 1 < ny
         dpx = (kx - ks * y) * dx
+        dpx_m = (kx + ks * y) * dx
         kyd = ky * dx
         ksd = ks * dx
         half = 0.5 * dx
@@ -86,21 +91,39 @@ def fastsim(a: float, b: float, xi: float, eta: float, phi: float, c11: float, c
         py = 0.0
         sx = 0.0
         sy = 0.0
+        px_m = 0.0
+        py_m = 0.0
+        sx_m = 0.0
+        sy_m = 0.0
         # the strip's trailing element ends on the ellipse's edge, where the bound is 0: it carries no
         # traction (exactly, whatever the creepage), so the strip's sum stops before it; every other
         # element ends inside the ellipse (bound > 0)
         for i in range(nx - 1):
             x_back = ay - (i + 1.0) * dx
-            px -= dpx
-            py -= kyd + ksd * (x_back + half)
+            lateral = kyd + ksd * (x_back + half)
             bound = bound0 * (rest - x_back * x_back * inv_a2)
+            limit = bound * bound
+            px -= dpx
+            py -= lateral
             square = px * px + py * py
-            if square > bound * bound:
+            if square > limit:
                 scale = bound / math.sqrt(square)
                 px *= scale
                 py *= scale
             sx += px
             sy += py
+            px_m -= dpx_m
+            py_m -= lateral
+            square = px_m * px_m + py_m * py_m
+            if square > limit:
+                scale = bound / math.sqrt(square)
+                px_m *= scale
+                py_m *= scale
+            sx_m += px_m
+            sy_m += py_m
+        if mirrored:
+            sx += sx_m
+            sy += sy_m
         fx += sx * dx
         fy += sy * dx
     return fx * dy, fy * dy

@@ -72,7 +72,7 @@ OUT = ("fx", "f_out", "f_up", "n_tread", "n_flange", "angle_tread", "angle_flang
        "roll", "ratio_max", "rail_shift", "sin_tread", "sin_flange", "cos_tread", "cos_flange")
 NOUT = len(OUT)
 NEWTON_STEPS = 30  # upper bound; converges to 1e-12 relative in 4-8
-RAIL_STEPS = 10  # upper bound of the rail-deflection iteration (3-4 steps on the tread)
+RAIL_STEPS = 10  # upper bound of the rail-deflection iteration (1-2 evaluations on the tread)
 RAIL_TOLERANCE = 1e-9  # [m] on the shift relative to the deflected rail (k_r × 1e-9 m = 0.03 N)
 #: [m] gap difference beyond which the higher point cannot touch (a Hertz approach of 1 mm would need
 #: ≈ 3 MN on a wheel)
@@ -168,6 +168,21 @@ def one_point_push(table, shift, load):
 
 
 @numba.njit(cache=True)
+def newton_error_bound(push, slope, load, rail_stiffness, dh):
+    """C [1/m] with |x₊ − x*| ≤ C s² after a Newton step s on h within one table cell (one point).
+
+    In a cell γ is linear in d (γ' = s_γ), so h(x) = x − d + (Q/k_r) tan γ(x) is smooth there with
+    h'' = (2Q/k_r) t (1 + t²) s_γ², t = tan γ = G/Q, and Newton's error after the step is
+    |h''(ξ)| / (2 |h'|) s². From the point's G [N] and G' = Q (1 + t²) s_γ [N/m]
+    (:func:`one_point_push`): |h''| / (2 h') = |G G' s_γ| / (k_r Q h'), taken twice for the change of
+    t across the cell (|Δt| ≤ (1 + t²) |s_γ| Δd: below 1e-3 on the tread).
+    """
+    t = push / load
+    s_gamma = slope / (load * (1.0 + t * t))
+    return 2.0 * abs(push * slope * s_gamma) / (rail_stiffness * load * dh)
+
+
+@numba.njit(cache=True)
 def inward_force(table, shift, load):
     """Return G = Σ N_i sin γ_i [N]: the normal forces' push of the rail on the wheel towards the centre."""
     if load <= 0.0:
@@ -186,7 +201,8 @@ def rail_shift(table, shift, load, rail_stiffness):
     """Shift d_e [m] of the wheel relative to its laterally deflected rail (module docstring).
 
     Solves h(d_e) = d_e − d + G(d_e)/k_r = 0: where one point carries the load, by Newton's method to a
-    step of RAIL_TOLERANCE (:func:`one_point_push`); otherwise, or where that leaves the one-point region,
+    step of RAIL_TOLERANCE or to a step within one table cell whose error bound (:func:`newton_error_bound`)
+    is below it (:func:`one_point_push`); otherwise, or where that leaves the one-point region,
     by the Illinois variant of regula falsi to RAIL_TOLERANCE on h or on the bracket's width, in at most
     RAIL_STEPS steps each. Bracket: [d − G(d)/k_r, d], the
     fixed-point step's interval (h ≤ 0 at its left end wherever G does not decrease towards the rail);
@@ -201,15 +217,21 @@ def rail_shift(table, shift, load, rail_stiffness):
     if g_hi <= 0.0:
         return shift
     # one point carrying Q: Newton's method on h (h' = 1 + G'/k_r from the table's slope), ended by a
-    # step of at most RAIL_TOLERANCE (quadratic convergence: the root is then far closer than that);
-    # where it meets a two-point contact or h' ≤ 0, the bracketed solve below
+    # step of at most RAIL_TOLERANCE, or by a step whose error bound is below it (newton_error_bound:
+    # the step stays in its table cell, where h is smooth); where it meets a two-point contact or
+    # h' ≤ 0, the bracketed solve below
     x, h, dh = shift, g_hi, 1.0 + slope / rail_stiffness
     for _ in range(RAIL_STEPS):
         if not single or dh <= 0.0:
             break
         step = h / dh
+        cell = math.floor((x - table[1]) / table[2])  # not clamped: beyond the ends is not a cell
         x -= step
         if abs(step) <= RAIL_TOLERANCE:
+            return x
+        bound = newton_error_bound(push, slope, load, rail_stiffness, dh)
+        if math.floor((x - table[1]) / table[2]) == cell and 0 <= cell < int(table[0]) - 1 \
+                and bound * step * step <= RAIL_TOLERANCE:
             return x
         push, slope, single = one_point_push(table, x, load)
         h, dh = x - shift + push / rail_stiffness, 1.0 + slope / rail_stiffness

@@ -16,7 +16,8 @@ twin's 0.5 ms step, so it is taken quasi-statically (first order in that time co
 - spring balance (c_p = 0): with x = √δ, C_H x³ + k_p x² = R, R = Q0 + k_p (z_s − w + δ0). For R ≤ 0 the
   wheel is off the rail (N⁰ = 0); otherwise the one positive root is found by Newton's method started at
   the smaller of the upper bounds (R/C_H)^(1/3), (R/k_p)^(1/2): on this convex, increasing cubic the
-  iterates decrease monotonically to the root (no state kept between steps);
+  iterates decrease monotonically to the root (no state kept between steps); since f''/(2 f') ≤ 1/x
+  the error after a step s is below s²/x, so a step below 1e-7 x ends it at 1e-14 x;
 - pad damper, seen through the Hertz spring: N = max(0, N⁰ − c_p β² (ẇ − ż_s)), β = k_t / (k_t + k_p),
   k_t = dN⁰/dδ = 3/2 C_H √δ (β = 0 off the rail).
 
@@ -35,8 +36,11 @@ import numpy as np
 
 __all__ = ["VerticalContactParameters", "normal_force", "normal_forces", "spring_force", "spring_forces"]
 
-#: Newton iterations at most (the root is found to 1e-14 relative in 3-6).
+#: Newton iterations at most (the root is found to 1e-14 relative in 3-4).
 MAX_NEWTON = 40
+#: Relative step [-] that ends the Newton iteration: with f = C_H x³ + k_p x² − R, f''/(2 f') ≤ 1/x, so
+#: the error after a step s from above the root is below s²/x, here 1e-14 x.
+STOP_STEP = 1e-7
 
 
 @dataclass(frozen=True)
@@ -80,7 +84,7 @@ def spring_force(cv, w, zs):
     for _ in range(MAX_NEWTON):
         step = (ch * x * x * x + kp * x * x - rhs) / (3.0 * ch * x * x + 2.0 * kp * x)
         x -= step
-        if step <= 1e-14 * x:
+        if step <= STOP_STEP * x:  # Newton's error after it is below step²/x ≤ 1e-14 x (module doc)
             break
     return ch * x * x * x, x * x
 

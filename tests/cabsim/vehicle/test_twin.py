@@ -486,3 +486,27 @@ def test_seat_specific_force_equals_inertial_finite_difference_in_a_clothoid(twi
     calm = (np.abs(sm - 50.0) > 1.5) & (np.abs(sm - 150.0) > 1.5)
     assert err[calm].max() < 0.012
     assert np.ptp(r.seat_specific_force[:, 1]) > 1.0  # the signal checked is not trivial
+
+
+@pytest.mark.parametrize("where, value", [("qpos", np.nan), ("qpos", 0.7), ("spin", np.inf), ("qvel", np.nan),
+                                          ("sensordata", -np.inf)])
+def test_divergence_check_finds_every_bad_state(twin, where, value):
+    """The whole-run check (column extremes first, rows only after a failure) names the first bad sample:
+    NaN or a joint beyond its limit in qpos, an infinite spin angle (whose limit is infinite), a
+    non-finite velocity or sensor value; a finite, bounded run passes."""
+    from cabsim.vehicle.health import check_divergence
+
+    m, n = twin.model, 5000
+    rng = np.random.default_rng(7)
+    states = {"qpos": 0.01 * rng.standard_normal((n, m.nq)), "qvel": rng.standard_normal((n, m.nv)),
+              "sensordata": rng.standard_normal((n, m.nsensordata))}
+    time = 1e-3 * np.arange(n)
+    check_divergence(m, twin.joint_names, *states.values(), time)  # nothing to report
+    spin = twin.joint_names.index("wheelset_2_spin")
+    key, col = ("qpos", spin) if where == "spin" else (where, 1)
+    states[key][1234, col] = value
+    with pytest.raises(SimulationError) as err:
+        check_divergence(m, twin.joint_names, *states.values(), time)
+    assert err.value.time == pytest.approx(1.234)
+    if key == "qpos":
+        assert err.value.element == twin.joint_names[col]

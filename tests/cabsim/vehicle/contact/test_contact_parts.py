@@ -97,6 +97,43 @@ def test_fastsim_saturates_at_mu_n(patch) -> None:
     assert force[0] / force[1] == pytest.approx(coefficients[0] / coefficients[1], rel=1e-9)
 
 
+def strip_by_strip_fastsim(a, b, xi, eta, phi, c11, c22, c23, mu, normal, nx, ny):
+    """FASTSIM written out strip after strip from Kalker (1982): the reference for the compiled loop."""
+    l1, l2 = 8 * a / (3 * G * c11), 8 * a / (3 * G * c22)
+    l3 = math.pi * a * math.sqrt(a / b) / (4 * G * c23)
+    p0 = 2 * normal / (math.pi * a * b)
+    dy = 2 * b / ny
+    fx = fy = 0.0
+    for j in range(ny):
+        y = -b + (j + 0.5) * dy
+        ay = a * math.sqrt(1 - (y / b) ** 2)
+        dx = 2 * ay / nx
+        px = py = 0.0
+        for i in range(nx - 1):  # the trailing element ends on the edge: no traction
+            x_back = ay - (i + 1) * dx
+            px -= (xi / l1 - phi * y / l3) * dx
+            py -= (eta / l2 + phi * (x_back + dx / 2) / l3) * dx
+            bound = mu * p0 * (1 - (x_back / a) ** 2 - (y / b) ** 2)
+            size = math.hypot(px, py)
+            if size > bound:
+                px, py = px * bound / size, py * bound / size
+            fx += px * dx * dy
+            fy += py * dx * dy
+    return fx, fy
+
+
+@pytest.mark.parametrize("ny", [5, 6, 7, 30])
+def test_fastsim_equals_the_strip_by_strip_algorithm(patch, ny: int) -> None:
+    """The compiled FASTSIM (strips walked in mirror pairs ±y, an odd count's middle strip alone) gives
+    the forces of the plain strip-by-strip loop, with spin (the pairs' longitudinal terms differ) and in
+    partial slip, to 1e-12 of μN."""
+    a, b, (c11, c22, c23) = patch
+    for xi, eta, phi in [(1e-4, 2e-4, 0.0), (-3e-4, 1e-3, 0.4), (2e-3, -5e-4, -1.0), (0.0, 0.0, 0.8)]:
+        got = fastsim_forces(a, b, xi, eta, phi, (c11, c22, c23), G, 0.3, 1e4, 8, ny)
+        want = strip_by_strip_fastsim(a, b, xi, eta, phi, c11, c22, c23, 0.3, 1e4, 8, ny)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * 0.3 * 1e4)
+
+
 def test_conical_wheel_has_its_cone_angle_as_conicity() -> None:
     """A 1:20 cone (λ = 0.05) on a circular crown R_r = 0.3 m: rigid kinematics, closed form.
 
