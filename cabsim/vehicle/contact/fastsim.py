@@ -26,6 +26,23 @@ import numba
 import numpy as np
 
 
+@numba.njit(cache=True)
+def _element(px, py, dpx, dpy, bound, limit):
+    """Traction (p_x, p_y) [Pa] after one element of a strip.
+
+    The adhesion increment −(dpx, dpy) [Pa], then, where |p|² exceeds ``limit`` = bound², p scaled back
+    onto the traction bound [Pa] (slip).
+    """
+    px -= dpx
+    py -= dpy
+    square = px * px + py * py
+    if square > limit:
+        scale = bound / math.sqrt(square)
+        px *= scale
+        py *= scale
+    return px, py
+
+
 @numba.njit(cache=True, fastmath=False)
 def fastsim(a: float, b: float, xi: float, eta: float, phi: float, c11: float, c22: float, c23: float,
             shear_modulus: float, mu: float, normal_force: float, nx: int, ny: int) -> tuple[float, float]:
@@ -103,22 +120,10 @@ def fastsim(a: float, b: float, xi: float, eta: float, phi: float, c11: float, c
             lateral = kyd + ksd * (x_back + half)
             bound = bound0 * (rest - x_back * x_back * inv_a2)
             limit = bound * bound
-            px -= dpx
-            py -= lateral
-            square = px * px + py * py
-            if square > limit:
-                scale = bound / math.sqrt(square)
-                px *= scale
-                py *= scale
+            px, py = _element(px, py, dpx, lateral, bound, limit)
             sx += px
             sy += py
-            px_m -= dpx_m
-            py_m -= lateral
-            square = px_m * px_m + py_m * py_m
-            if square > limit:
-                scale = bound / math.sqrt(square)
-                px_m *= scale
-                py_m *= scale
+            px_m, py_m = _element(px_m, py_m, dpx_m, lateral, bound, limit)
             sx_m += px_m
             sy_m += py_m
         if mirrored:
