@@ -406,12 +406,10 @@ class Twin:
         q0 = self.static_wheel_load
         with np.errstate(divide="ignore", invalid="ignore"):
             y_over_q = np.where(q > 1.0, lateral / np.maximum(q, 1.0), np.nan)
-        deflection = qpos @ self.tendon_matrix.T
-        suspension = {
-            name: deflection[:, t]
-            for t, name in enumerate(self.tendon_names)
-            if not name.startswith("track_")
-        }
+        # the vehicle's suspension only (the lumped track's springs are not reported)
+        kept = [t for t, name in enumerate(self.tendon_names) if not name.startswith("track_")]
+        deflection = qpos @ self.tendon_matrix[kept].T
+        suspension = {self.tendon_names[t]: deflection[:, i] for i, t in enumerate(kept)}
         bodies = {}
         for j, name in enumerate(self.joint_names):
             bodies[name] = qpos[:, j]
