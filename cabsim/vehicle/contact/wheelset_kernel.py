@@ -229,9 +229,9 @@ def rail_shift(table, shift, load, rail_stiffness):
         x -= step
         if abs(step) <= RAIL_TOLERANCE:
             return x
-        bound = newton_error_bound(push, slope, load, rail_stiffness, dh)
-        if math.floor((x - table[1]) / table[2]) == cell and 0 <= cell < int(table[0]) - 1 \
-                and bound * step * step <= RAIL_TOLERANCE:
+        same_cell = math.floor((x - table[1]) / table[2]) == cell and 0 <= cell < int(table[0]) - 1
+        if same_cell and newton_error_bound(push, slope, load, rail_stiffness, dh) * step * step \
+                <= RAIL_TOLERANCE:
             return x
         push, slope, single = one_point_push(table, x, load)
         h, dh = x - shift + push / rail_stiffness, 1.0 + slope / rail_stiffness
