@@ -90,7 +90,7 @@ def matrices(p: EP09Parameters = EP09, running_speed: float = DEFAULT_RUNNING_SP
             *(4 * [2 * p.track.ballast_mass]),
             *(2 * [p.bogie_mass]),
             *(4 * [p.wheelset_mass]),
-            *(4 * [p.wheelset_inertia[1] + p.drive_inertia]),
+            *(4 * [p.spin_inertia]),
         ]
     )
     k = np.zeros((n, n))
@@ -113,7 +113,7 @@ def matrices(p: EP09Parameters = EP09, running_speed: float = DEFAULT_RUNNING_SP
     t = p.track
     r0 = p.wheel_radius
     creep_damping = 2 * p.kalker().f11 / max(running_speed, p.creep_min_speed)
-    mass_e = p.total_mass + 4 * (p.wheelset_inertia[1] + p.drive_inertia) / r0**2
+    mass_e = p.rolling_mass  # M + 4 J / r0²
     w_s = 2 * np.pi * p.speed_control_frequency
     k_x, k_v = mass_e * w_s**2, 2 * mass_e * w_s
     for ib, a in enumerate(p.bogie_positions):

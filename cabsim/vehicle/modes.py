@@ -253,16 +253,9 @@ def _classify(twin, vec: np.ndarray, mass: np.ndarray) -> tuple[str, str, float]
     return label, twin.joint_names[j], float(share[j])
 
 
-def spin_dofs(twin) -> np.ndarray:
-    """DOF indices of the wheelsets' spin hinges (cyclic coordinates)."""
-    m = twin.model
-    return np.array([int(m.jnt_dofadr[j]) for j in range(m.njnt) if m.jnt_user[j][0] == creep.ROLE_SPIN],
-                    dtype=int)
-
-
 def reduced_transition(twin, speed: float) -> tuple[np.ndarray, np.ndarray]:
     """A_d without the rows and columns of the spin angles, and the state indices it keeps."""
-    keep = np.setdiff1d(np.arange(2 * twin.model.nv + twin.model.na), spin_dofs(twin))
+    keep = np.setdiff1d(np.arange(2 * twin.model.nv + twin.model.na), twin.spin_dofs)
     return transition_matrix(twin, speed)[np.ix_(keep, keep)], keep
 
 
@@ -272,7 +265,7 @@ def eigen(twin, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     Module docstring: the spin positions of a shape are its spin velocities over λ.
     """
     nv = twin.model.nv
-    spin = spin_dofs(twin)
+    spin = twin.spin_dofs
     a, keep = reduced_transition(twin, speed)
     mu, vecs = np.linalg.eig(a)
     lam = np.log(mu.astype(complex)) / twin.dt

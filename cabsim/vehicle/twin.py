@@ -147,7 +147,9 @@ class Twin:
         self.joint_names = [m.joint(j).name for j in range(m.njnt)]
         # DOFs of the static equilibrium: all but the wheelsets' spin; the longitudinal loads it leaves out
         kinds = [joint_limit_kind(m, j) for j in range(m.njnt)]
-        self._spin_dofs = np.array([int(m.jnt_dofadr[j]) for j, k in enumerate(kinds) if k == "spin"])
+        #: DOF indices of the wheelsets' spin hinges (cyclic coordinates: no force depends on their angle)
+        self.spin_dofs = np.array([int(m.jnt_dofadr[j]) for j, k in enumerate(kinds) if k == "spin"],
+                                  dtype=int)
         self._static_dofs = np.array([int(m.jnt_dofadr[j]) for j, k in enumerate(kinds) if k != "spin"])
         self._longitudinal_controls = (
             np.array([int(m.jnt_dofadr[j]) for j, k in enumerate(kinds) if k == "longitudinal"]),
@@ -219,7 +221,7 @@ class Twin:
         model_col = self._carrier["contact_model"] - (m.nu + m.nv)
         run_model = float(d.userdata[model_col])
         d.userdata[model_col] = creep.CONTACT_LINEAR
-        free, spin = self._static_dofs, self._spin_dofs
+        free, spin = self._static_dofs, self.spin_dofs
         x_load, traction = self._longitudinal_controls
         saved = d.qfrc_applied[x_load].copy(), float(d.userdata[traction])
         d.qfrc_applied[x_load], d.userdata[traction] = 0.0, 0.0

@@ -21,7 +21,7 @@ import cabsim
 from cabsim.halfcar.parameters import TrackParameters
 from cabsim.paths import ROOT
 from cabsim.track.ballasted import ZHAI_2004
-from cabsim.vehicle import frequency_response, linear_vertical, modes, synthetic_inputs
+from cabsim.vehicle import frequency_response, linear_vertical, synthetic_inputs
 from cabsim.vehicle.parameters import EP09
 
 
@@ -77,7 +77,7 @@ def test_stability_margin_of_the_stiffest_mode(twin):
     assert omega_h == pytest.approx(2 * np.pi * f_lin.max() * twin.dt, rel=0.01)
     assert omega_h < 1.0
     a_d = frequency_response.linearization(twin, 160 / 3.6)[0]
-    keep = np.setdiff1d(np.arange(a_d.shape[0]), modes.spin_dofs(twin))  # the cyclic spin angles: μ = 1
+    keep = np.setdiff1d(np.arange(a_d.shape[0]), twin.spin_dofs)  # the cyclic spin angles: μ = 1
     assert np.abs(np.linalg.eigvals(a_d[np.ix_(keep, keep)])).max() < 1.0
 
 
