@@ -1,12 +1,16 @@
 """Benchmark: EP09 twin, 10 km at 160 km/h on FRA class 6 track, vs the same model stepped bare.
 
 Whole run = twin.run_inputs (controls from the track inputs, static equilibrium, mujoco.rollout with the
-compiled creep callback, outputs). Bare = mujoco.rollout of the same model, same number of steps, the
-creep callbacks (passive forces, wheel-output sensor) removed, no input or output processing: from
+compiled callback, outputs). Bare = mujoco.rollout of the same vehicle, ``models/ep09.xml`` compiled by
+MuJoCo alone (its suspension and track springs as MuJoCo tendons), same number of steps, without the
+twin's callbacks (no wheel-rail contact, no wheel outputs) and without input or output processing: from
 the run's own start state with the run's own control vectors (each chunk's computed outside the timer),
-so that whole / bare is what the twin's code adds to MuJoCo's stepping. Also printed: bare stepping from
-the model's home state with no controls, about 10 % cheaper per step: there the vehicle falls with every
-hinge angle exactly 0 (the same start with the hinges at 1 mrad costs what the run's start costs).
+so that whole / bare is what the twin's code adds to MuJoCo stepping the model. The twin itself runs the
+file as :func:`cabsim.vehicle.suspension.fold` compiles it (the same spring-dampers evaluated in its
+callback); that model stepped bare, without any spring-damper, is printed too: MuJoCo's share of the
+twin's steps. Also printed: bare stepping from the model's home state with no controls, about 10 %
+cheaper per step: there the vehicle falls with every hinge angle exactly 0 (the same start with the
+hinges at 1 mrad costs what the run's start costs).
 Building the track inputs (spectra realization, route) is timed separately. Warm-up run first, then
 the median of --repeats, in wall-clock time and in the process's CPU time (less sensitive to the
 machine's other jobs), and the fastest repeat of each (the least disturbed by other jobs on a shared
@@ -34,10 +38,15 @@ from cabsim.track.adhesion import CONTACT_MODELS, DEFAULT_CONTACT_MODEL, Contact
 from cabsim.vehicle import Twin, creep
 
 
-def bare_rollout(twin: Twin, nstep: int, chunk: int = 20_000) -> tuple[float, float]:
-    """Return (wall, CPU) seconds of rolling the model out bare for ``nstep`` steps from its home state."""
-    m = twin.model
-    d = twin.home_data()
+def source_model(twin: Twin) -> mujoco.MjModel:
+    """The twin's model file compiled by MuJoCo alone (spring-dampers as MuJoCo tendons, nothing folded)."""
+    return mujoco.MjModel.from_xml_path(twin.path)
+
+
+def bare_rollout(twin: Twin, nstep: int, m: mujoco.MjModel, chunk: int = 20_000) -> tuple[float, float]:
+    """Return (wall, CPU) seconds of rolling model ``m`` out bare for ``nstep`` steps from its home state."""
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     x = np.empty(mujoco.mj_stateSize(m, spec))
     mujoco.mj_getState(m, d, x, spec)
@@ -57,18 +66,24 @@ def bare_rollout(twin: Twin, nstep: int, chunk: int = 20_000) -> tuple[float, fl
         creep.install()
 
 
-def bare_rollout_like_run(twin: Twin, inputs, chunk_seconds: float = 10.0) -> tuple[float, float]:
-    """Return (wall, CPU) seconds of rolling the run's start state out with its controls, no callbacks.
+def bare_rollout_like_run(twin: Twin, inputs, m: mujoco.MjModel,
+                          chunk_seconds: float = 10.0) -> tuple[float, float]:
+    """Return (wall, CPU) seconds of rolling model ``m`` out from the run's start state with its controls.
 
+    ``m``: :func:`source_model` or the twin's own model (same state and control layout); no callbacks.
     The chunks of :meth:`Twin.run_inputs` (same length, same control vectors, same buffers), only the
     ``mujoco.rollout`` calls timed.
     """
-    m = twin.model
     drive = twin.drive(inputs)
-    d = twin.initial_data(drive)
+    start = twin.initial_data(drive)
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    x = np.empty(mujoco.mj_stateSize(m, spec))
-    mujoco.mj_getState(m, d, x, spec)
+    x = np.empty(mujoco.mj_stateSize(twin.model, spec))
+    mujoco.mj_getState(twin.model, start, x, spec)
+    if x.size != mujoco.mj_stateSize(m, spec):
+        raise ValueError("bare model: its state layout differs from the twin's")
+    d = mujoco.MjData(m)
+    mujoco.mj_setState(m, d, x, spec)
+    d.qacc_warmstart[:] = start.qacc_warmstart
     n, ns = drive.ctrl.shape[0], drive.substeps
     per_chunk = max(1, round(chunk_seconds / (ns * twin.dt)))
     steps = per_chunk * ns
@@ -120,19 +135,21 @@ def main() -> int:
     t_inputs = time.perf_counter() - t0
     sim_time = len(inputs.time) * 0.001
     nstep = round(sim_time / twin.dt)
+    source = source_model(twin)
     twin.run_inputs(inputs, chunk_seconds=10.0)  # warm-up (compiles the callback on first use)
-    bare_rollout(twin, 20_000)
-    whole, parts, cpu_whole, bare, cpu_bare, home = [], [], [], [], [], []
+    bare_rollout(twin, 20_000, source)
+    whole, parts, cpu_whole, bare, cpu_bare, home, folded = [], [], [], [], [], [], []
     for _ in range(args.repeats):
         c0 = time.process_time()
         r = twin.run_inputs(inputs, progress=False)
         cpu_whole.append(time.process_time() - c0)
         whole.append(r.info["wall_time_s"])
         parts.append(r.info["timings_s"])
-        wall, cpu = bare_rollout_like_run(twin, inputs)
+        wall, cpu = bare_rollout_like_run(twin, inputs, source)
         bare.append(wall)
         cpu_bare.append(cpu)
-        home.append(bare_rollout(twin, nstep)[0])
+        home.append(bare_rollout(twin, nstep, source)[0])
+        folded.append(bare_rollout_like_run(twin, inputs, twin.model)[0])
     med = statistics.median
     res = {
         "distance_m": args.distance,
@@ -144,6 +161,7 @@ def main() -> int:
         "bare_s": med(bare),  # from the run's start state with its controls (module docstring)
         "bare_spread_s": max(bare) - min(bare),
         "bare_home_s": med(home),  # from the home state, no controls
+        "bare_folded_s": med(folded),  # the twin's own model, without its callback (no spring-dampers)
         "parts_s": {k: med(p[k] for p in parts) for k in parts[0]},
         "cpu_whole_run_s": med(cpu_whole),
         "cpu_bare_s": med(cpu_bare),
@@ -155,6 +173,8 @@ def main() -> int:
     res["ratio_whole_over_bare"] = res["whole_run_s"] / res["bare_s"]
     res["ratio_whole_over_bare_home"] = res["whole_run_s"] / res["bare_home_s"]
     res["us_per_model_step_bare"] = 1e6 * res["bare_s"] / nstep
+    res["us_per_model_step_bare_folded"] = 1e6 * res["bare_folded_s"] / nstep
+    res["us_per_step_whole"] = 1e6 * res["whole_run_s"] / nstep
     res["cpu_ratio_whole_over_bare"] = res["cpu_whole_run_s"] / res["cpu_bare_s"]
     # each repeat's whole run over the bare stepping right after it (the machine's speed drifts less
     # between the two than over the whole benchmark)
@@ -183,6 +203,11 @@ def main() -> int:
     print(
         f"  bare from the home state         : {res['bare_home_s']:8.2f} s (median)  "
         f"ratio whole / it {res['ratio_whole_over_bare_home']:.2f}"
+    )
+    print(
+        f"  twin's model without callback    : {res['bare_folded_s']:8.2f} s (median), "
+        f"{res['us_per_model_step_bare_folded']:.2f} us/step (MuJoCo's share; bare: "
+        f"{res['us_per_model_step_bare']:.2f}, whole run: {res['us_per_step_whole']:.2f})"
     )
     print(
         f"  fastest repeat                   : whole {res['whole_run_best_s']:.2f} s "

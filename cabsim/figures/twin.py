@@ -68,16 +68,13 @@ def hunting_figure(twin: Twin) -> None:
     """Least damping ratio of wheelset/bogie lateral modes vs speed, conicity 0.15 and 0.30."""
     import dataclasses
 
-    import mujoco
-
     from cabsim.vehicle.model_builder import build_xml
 
     v = np.arange(20.0, 170.01, 2.5)
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     for lam, c in ((0.15, "C0"), (0.30, "C1")):
         p = dataclasses.replace(twin.parameters, conicity=lam)
-        model = mujoco.MjModel.from_xml_string(build_xml(p))
-        tw = twin if lam == twin.parameters.conicity else Twin(model, p)
+        tw = twin if lam == twin.parameters.conicity else Twin.from_xml(build_xml(p), p)
         z = [lateral_min_damping(tw, x) for x in v]
         vc = critical_speed(tw, v_low=20.0, v_high=170.0, tol=0.25)
         ax.plot(v * 3.6, z, "-", color=c, label=f"conicity {lam}: critical {vc * 3.6:.0f} km/h")

@@ -1,6 +1,8 @@
 """The wheel-rail passive-force callback of the EP09 twin: vertical contact, then lateral creep forces.
 
-Every step, MuJoCo's passive-force callback ``mjcb_passive`` adds to ``qfrc_passive``, per wheelset:
+Every step, MuJoCo's passive-force callback ``mjcb_passive`` adds to ``qfrc_passive`` the forces of the
+spring-dampers folded into the model (:mod:`cabsim.vehicle.suspension`, where the model has them), then per
+wheelset:
 
 1. the normal force N of each of its two wheels (:func:`cabsim.vehicle.wheel_rail.vertical.normal_force`:
    nonlinear Hertz in series with the rail pad of the wheel's own lumped ballasted track), acting up on
@@ -70,6 +72,7 @@ from cabsim.vehicle.contact.wheelset import (
 from cabsim.vehicle.creep_compiled import STAGE_ACC, interpreted, make_callbacks
 from cabsim.vehicle.mujoco_structs import offsets
 from cabsim.vehicle.results import WHEELS
+from cabsim.vehicle.suspension import SUSPENSION_NUMERIC, suspension_forces
 from cabsim.vehicle.wheel_outputs import (
     KERNEL_SLOTS,
     N_OUTPUTS,
@@ -102,26 +105,12 @@ from cabsim.vehicle.wheel_rail.traction import (
 )
 from cabsim.vehicle.wheel_rail.vertical import normal_force
 
-__all__ = [
-    "CREEP_NUMERIC",
-    "INPUTS",
-    "N_OUTPUTS",
-    "OUTPUT_SENSOR",
-    "WHEEL_OUTPUTS",
-    "CreepCallbackError",
-    "CreepParameters",
-    "backend_name",
-    "check_model",
-    "install",
-    "output_columns",
-    "require_installed",
-    "use_backend",
-    "vertical_parameters",
-    "wheelset_forces",
-    "wheelset_terms",
-]
+__all__ = ["CREEP_NUMERIC", "INPUTS", "N_OUTPUTS", "OUTPUT_SENSOR", "WHEEL_OUTPUTS", "CreepCallbackError",
+           "CreepParameters", "backend_name", "check_model", "install", "output_columns", "require_installed",
+           "use_backend", "vertical_parameters", "wheelset_forces", "wheelset_terms"]
 
-#: The model numerics the callback reads, by name: its marker, the contact tables, the drive constants.
+#: The model numerics of ``ep09.xml`` the callback reads, by name: its marker, the contact tables, the drive
+#: constants (a model compiled by :func:`cabsim.vehicle.suspension.fold` also has SUSPENSION_NUMERIC).
 CALLBACK_NUMERICS = (CREEP_NUMERIC, CONTACT_NUMERIC, DRIVE_NUMERIC)
 #: Joint user field 0: role of a joint; field 1: its wheelset number 1-4 (roles 1-4, 6, 7), its wheel
 #: number 1-8 in the order of WHEELS (role 5, the sleeper of that wheel's track), 1 (role 8, the
@@ -311,7 +300,8 @@ def copy_outputs(numeric, userdata, sensordata):
 @cache
 def _compiled():
     return make_callbacks(tuple(offsets()), (*CREEP_NUMERIC.encode(), 0), (*CONTACT_NUMERIC.encode(), 0),
-                          (*DRIVE_NUMERIC.encode(), 0), passive_forces, copy_outputs)
+                          (*DRIVE_NUMERIC.encode(), 0), (*SUSPENSION_NUMERIC.encode(), 0), passive_forces,
+                          suspension_forces, copy_outputs)
 
 
 def compiled_callback():
@@ -325,10 +315,14 @@ def compiled_sensor_callback():
 
 
 _PASSIVE_PY = interpreted(passive_forces)
+_SUSPENSION_PY = interpreted(suspension_forces)
 
 
 def python_callback(m: mujoco.MjModel, d: mujoco.MjData) -> None:
-    """Run :func:`passive_forces` in the Python interpreter: the reference ``mjcb_passive``."""
+    """Run :func:`suspension_forces`, :func:`passive_forces` in the interpreter: the reference callback."""
+    ks = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, SUSPENSION_NUMERIC)
+    if ks >= 0:
+        _SUSPENSION_PY(m.numeric(ks).data, d.qpos, d.qvel, d.qfrc_passive)
     k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, CREEP_NUMERIC)
     if k < 0:
         return

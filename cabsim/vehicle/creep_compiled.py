@@ -45,14 +45,17 @@ _u8_ptr = _pointer_intrinsic(types.uint8)
 
 
 def make_callbacks(o: tuple[int, ...], marker: tuple[int, ...], contact_marker: tuple[int, ...],
-                   drive_marker: tuple[int, ...], passive_forces, copy_outputs):
+                   drive_marker: tuple[int, ...], suspension_marker: tuple[int, ...], passive_forces,
+                   suspension_forces, copy_outputs):
     """Compile ``void passive(const mjModel* m, mjData* d)`` and ``void sensor(m, d, int stage)``.
 
-    For the field offsets ``o`` (StructOffsets), the names of the creep, contact and drive numerics
-    (NUL-terminated byte tuples) and the two kernels (numba ``njit``): ``passive_forces(numeric, contact,
-    drive, jnt_qposadr, jnt_dofadr, jnt_user, nuser, qpos, qvel, userdata, qfrc_passive)`` and
-    ``copy_outputs(numeric, userdata, sensordata)``. They are closure variables: numba's cache key includes
-    them, so a different MuJoCo layout never reuses a cached function compiled for another one.
+    For the field offsets ``o`` (StructOffsets), the names of the creep, contact, drive and suspension
+    numerics (NUL-terminated byte tuples) and the three kernels (numba ``njit``): ``passive_forces(numeric,
+    contact, drive, jnt_qposadr, jnt_dofadr, jnt_user, nuser, qpos, qvel, userdata, qfrc_passive)``,
+    ``suspension_forces(table, qpos, qvel, qfrc_passive)`` (:mod:`cabsim.vehicle.suspension`, applied first,
+    wherever the model has that numeric) and ``copy_outputs(numeric, userdata, sensordata)``. They are
+    closure variables: numba's cache key includes them, so a different MuJoCo layout never reuses a cached
+    function compiled for another one.
     """
     (o_nq, o_nv, o_njnt, o_nuser, o_nnum, o_nud, o_nsens, o_qposadr, o_dofadr, o_user, o_numadr, o_numsize,
      o_numdata, o_namenum, o_names, o_qpos, o_qvel, o_ud, o_qfrc, o_sens) = o  # fmt: skip
@@ -89,22 +92,27 @@ def make_callbacks(o: tuple[int, ...], marker: tuple[int, ...], contact_marker: 
     @numba.cfunc(types.void(types.uintp, types.uintp), cache=True)
     def passive(m, d):
         numeric = numeric_data(m, marker)
+        table = numeric_data(m, suspension_marker)
+        if numeric.size == 0 and table.size == 0:
+            return
+        nq = carray(_i64_ptr(m + o_nq), 1)[0]
+        nv = carray(_i64_ptr(m + o_nv), 1)[0]
+        qpos = carray(_f64_ptr(carray(_u64_ptr(d + o_qpos), 1)[0]), nq)
+        qvel = carray(_f64_ptr(carray(_u64_ptr(d + o_qvel), 1)[0]), nv)
+        qfrc = carray(_f64_ptr(carray(_u64_ptr(d + o_qfrc), 1)[0]), nv)
+        if table.size > 0:
+            suspension_forces(table, qpos, qvel, qfrc)
         if numeric.size == 0:
             return
         contact = numeric_data(m, contact_marker)
         drive = numeric_data(m, drive_marker)
-        nq = carray(_i64_ptr(m + o_nq), 1)[0]
-        nv = carray(_i64_ptr(m + o_nv), 1)[0]
         njnt = carray(_i64_ptr(m + o_njnt), 1)[0]
         nuser = carray(_i64_ptr(m + o_nuser), 1)[0]
         nud = carray(_i64_ptr(m + o_nud), 1)[0]
         qposadr = carray(_i32_ptr(carray(_u64_ptr(m + o_qposadr), 1)[0]), njnt)
         dofadr = carray(_i32_ptr(carray(_u64_ptr(m + o_dofadr), 1)[0]), njnt)
         user = carray(_f64_ptr(carray(_u64_ptr(m + o_user), 1)[0]), njnt * nuser)
-        qpos = carray(_f64_ptr(carray(_u64_ptr(d + o_qpos), 1)[0]), nq)
-        qvel = carray(_f64_ptr(carray(_u64_ptr(d + o_qvel), 1)[0]), nv)
         userdata = carray(_f64_ptr(carray(_u64_ptr(d + o_ud), 1)[0]), nud)
-        qfrc = carray(_f64_ptr(carray(_u64_ptr(d + o_qfrc), 1)[0]), nv)
         passive_forces(numeric, contact, drive, qposadr, dofadr, user, nuser, qpos, qvel, userdata, qfrc)
 
     @numba.cfunc(types.void(types.uintp, types.uintp, types.int32), cache=True)

@@ -48,6 +48,10 @@ rolled out in C by ``mujoco.rollout``; the lockstep :class:`TwinStepper` applies
 ``mj_setState`` and ``mj_step`` and gives bit-identical numbers. The model steps at 0.5 ms; each input
 sample (scenario dt, a multiple of 0.5 ms) is split into substeps with linearly interpolated controls,
 and outputs are the sensors and states at the input sample times.
+
+:meth:`Twin.load` compiles ``models/ep09.xml`` with its plain spring-damper tendons folded into that
+callback (:func:`cabsim.vehicle.suspension.fold`: MuJoCo's tendon forces to rounding, a quarter of their
+cost per step); ``Twin(mujoco.MjModel.from_xml_path(path))`` runs the file as MuJoCo alone compiles it.
 """
 
 from __future__ import annotations
@@ -63,7 +67,7 @@ from tqdm import tqdm
 from cabsim.errors import SimulationError
 from cabsim.paths import MODELS_DIR
 from cabsim.rotations import rotate_world_to_local
-from cabsim.vehicle import creep, derailment
+from cabsim.vehicle import creep, derailment, suspension
 from cabsim.vehicle.contact.wheelset import CONTACT_NUMERIC
 from cabsim.vehicle.contact_outputs import contact_outputs, linear_lateral_forces, recorded_outputs
 from cabsim.vehicle.drive import RAIL_BENDING_LENGTH, curve_geometry, drive_signals
@@ -92,6 +96,7 @@ class Twin:
         self.path = path
         m = model
         creep.check_model(m)
+        suspension.check_model(m)
         self.creep = creep.CreepParameters.from_model(m)
         self._contact_numeric = np.ascontiguousarray(m.numeric(CONTACT_NUMERIC).data, dtype=np.float64)
         self.drive_numeric = np.ascontiguousarray(m.numeric(DRIVE_NUMERIC).data, dtype=np.float64)
@@ -155,8 +160,10 @@ class Twin:
             np.array([int(m.jnt_dofadr[j]) for j, k in enumerate(kinds) if k == "longitudinal"]),
             self._carrier["traction_force"] - (m.nu + m.nv),
         )
-        self.tendon_matrix = self._tendon_matrix()
-        self.tendon_names = [m.tendon(t).name for t in range(m.ntendon)]
+        #: the linear elements (suspension, track), folded or MuJoCo tendons, in ep09.xml's order
+        self.linear_elements = suspension.linear_elements(m)
+        #: their names and length Jacobians (n, nv) [m/m, m/rad]
+        self.tendon_names, self.tendon_matrix = self.linear_elements.names, self.linear_elements.jacobian
         self.static_wheel_load = self.vertical.static_load
         # joint ids of each wheel's contact kinematics: (wheelset bounce, roll, lever arm ±b0, sleeper)
         b0 = self.creep.contact_half_spacing
@@ -169,22 +176,24 @@ class Twin:
     # ------------------------------------------------------------------ construction
     @classmethod
     def load(cls, path: str | Path | None = None, parameters: EP09Parameters = EP09) -> Twin:
-        """Load the twin from ``path`` (default ``models/ep09.xml``)."""
+        """Load the twin from ``path`` (default ``models/ep09.xml``), its spring-damper tendons folded.
+
+        The model is compiled by :func:`cabsim.vehicle.suspension.fold`: the same dynamics as the file
+        compiled by MuJoCo alone (which ``Twin(mujoco.MjModel.from_xml_path(path))`` runs), the linear
+        spring-dampers evaluated in the compiled callback.
+        """
         p = Path(path) if path is not None else MODELS_DIR / "ep09.xml"
-        return cls(mujoco.MjModel.from_xml_path(str(p)), parameters, str(p))
+        return cls(suspension.fold(mujoco.MjSpec.from_file(str(p))), parameters, str(p))
+
+    @classmethod
+    def from_xml(cls, xml: str, parameters: EP09Parameters = EP09) -> Twin:
+        """Return the twin of an MJCF string (e.g. :func:`~cabsim.vehicle.model_builder.build_xml`)."""
+        return cls(suspension.fold(mujoco.MjSpec.from_string(xml)), parameters)
 
     @property
     def axle_positions(self) -> tuple[float, float, float, float]:
         """Axle offsets ahead of the carbody centre [m] (for ``cabsim.track.build_inputs``)."""
         return tuple(self._body_x[f"wheelset_{i}"] for i in range(1, 5))
-
-    def _tendon_matrix(self) -> np.ndarray:
-        m = self.model
-        jac = np.zeros((m.ntendon, m.nv))
-        for t in range(m.ntendon):
-            for w in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t]):
-                jac[t, m.jnt_dofadr[m.wrap_objid[w]]] += m.wrap_prm[w]
-        return jac
 
     def home_data(self) -> mujoco.MjData:
         """Return a fresh MjData at the ``home`` keyframe (static equilibrium)."""
@@ -411,7 +420,7 @@ class Twin:
         # the vehicle's suspension only (the lumped track's springs are not reported)
         kept = [t for t, name in enumerate(self.tendon_names) if not name.startswith("track_")]
         deflection = qpos @ self.tendon_matrix[kept].T
-        suspension = {self.tendon_names[t]: deflection[:, i] for i, t in enumerate(kept)}
+        deflections = {self.tendon_names[t]: deflection[:, i] for i, t in enumerate(kept)}
         bodies = {}
         for j, name in enumerate(self.joint_names):
             bodies[name] = qpos[:, j]
@@ -428,7 +437,7 @@ class Twin:
             wheel_y=lateral,
             y_over_q=y_over_q,
             dq_over_q=(q - q0) / q0,
-            suspension=suspension,
+            suspension=deflections,
             bodies=bodies,
             **contact,
         )

@@ -1,26 +1,34 @@
 """Power balance: the energy lost equals the work of the dampers, the rail pads and the creep forces.
 
-Stored energy: kinetic + gravity + tendon springs (suspension and track, MuJoCo's own bookkeeping
-checked) + the elastic energy of each wheel's Hertz-pad series element, N0²/(2 k_p) + (2/5) N0 δ
+Stored energy: kinetic + gravity + the linear springs (suspension and track: ``Twin.linear_elements``,
+folded into the callback or MuJoCo tendons; MuJoCo's own bookkeeping checked for its tendons) + the
+elastic energy of each wheel's Hertz-pad series element, N0²/(2 k_p) + (2/5) N0 δ
 (pad: force N0 at compression N0/k_p; Hertz: ∫ C_H δ^1.5 dδ = (2/5) C_H δ^2.5). Its derivative with the
 approach is N0, so the contact force N = N0 − c_p β² (ẇ − ż_s) of wheel_rail/vertical.py dissipates
 c_p β² (ẇ − ż_s)² and the creep and flange forces do the work Σ F q̇ of the wheelset terms (lateral,
 yaw, longitudinal, spin); the drive's torque T on each axle, reacted on its bogie, puts in
-T (Ω − θ̇_bogie) (here the speed control acting on the carbody's longitudinal deviation).
+T (Ω − θ̇_bogie) (here the speed control acting on the carbody's longitudinal deviation). Checked on the
+model the twin runs (springs folded) and on ``models/ep09.xml`` compiled by MuJoCo alone (all tendons).
 """
 
 import mujoco
 import numpy as np
+import pytest
 
 from cabsim.vehicle import creep
 from cabsim.vehicle.parameters import GRAVITY
 from cabsim.vehicle.results import WHEELS
+from cabsim.vehicle.twin import Twin
 from cabsim.vehicle.wheel_rail.traction import drive_force, slip_gain, wheelset_slip
 from cabsim.vehicle.wheel_rail.vertical import spring_forces
 
 
-def test_energy_decrease_equals_damper_pad_and_creep_work(twin):
+@pytest.mark.parametrize("compiled", ["folded", "mujoco_tendons"])
+def test_energy_decrease_equals_damper_pad_and_creep_work(twin, compiled):
+    if compiled == "mujoco_tendons":
+        twin = Twin(mujoco.MjModel.from_xml_path(twin.path), twin.parameters, twin.path)
     m = twin.model
+    el = twin.linear_elements
     d = twin.home_data()
     cv = twin.vertical
     cp = twin.creep
@@ -57,15 +65,15 @@ def test_energy_decrease_equals_damper_pad_and_creep_work(twin):
         mujoco.mj_fullM(m, d, full)
         kinetic = 0.5 * d.qvel @ full @ d.qvel
         gravity = GRAVITY * np.sum(m.body_mass * d.xipos[:, 2])
-        stretch = d.ten_length - m.tendon_lengthspring[:, 0]
-        springs = 0.5 * np.sum(m.tendon_stiffness * stretch**2)
+        spring = 0.5 * el.stiffness * (el.jacobian @ d.qpos - el.spring_length) ** 2
         w, _, zs, _ = contact_state()
         n0, delta = spring_forces(cv, w, zs)
         elastic = np.sum(n0**2 / (2 * cv.pad_stiffness) + 0.4 * n0 * delta)
-        return kinetic + gravity + springs + elastic, gravity + springs
+        # MuJoCo's potential: gravity and the springs that are MuJoCo tendons
+        return kinetic + gravity + spring.sum() + elastic, gravity + spring[~el.folded].sum()
 
     def loss_power():
-        tendons = np.sum(m.tendon_damping * d.ten_velocity**2)
+        tendons = np.sum(el.damping * (el.jacobian @ d.qvel) ** 2)
         w, wd, zs, zsd = contact_state()
         _, delta = spring_forces(cv, w, zs)
         kt = 1.5 * cv.hertz_constant * np.sqrt(delta)
@@ -86,7 +94,7 @@ def test_energy_decrease_equals_damper_pad_and_creep_work(twin):
     try:
         mujoco.mj_forward(m, d)
         e0, pot_mj = energy()
-        # bookkeeping check: MuJoCo's own potential (gravity + tendon springs) matches ours
+        # bookkeeping check: MuJoCo's own potential (gravity + its tendon springs) matches ours
         assert abs(d.energy[0] - pot_mj) < 1e-6 * abs(pot_mj)
         work = 0.0
         p_prev = loss_power()

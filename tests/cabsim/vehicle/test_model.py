@@ -58,9 +58,11 @@ def test_static_wheel_loads_sum_to_weight(twin):
     vehicle = m.body_mass.sum() - m.body_mass[track].sum()
     assert abs(vehicle - 83_500.0) < 1e-9
     assert m.body_mass[track].sum() == pytest.approx(8 * (60.64 * 0.6 + 125.5 + 531.4), rel=1e-12)
-    # the subgrade springs carry the vehicle and the track (tendon force −k (L − L0) at q = 0)
-    sub = [t for t in range(m.ntendon) if m.tendon(t).name.endswith("_subgrade")]
-    carried = np.sum(m.tendon_stiffness[sub] * m.tendon_lengthspring[sub, 0])
+    # the subgrade springs carry the vehicle and the track (spring force −k (L − L_s) at q = 0)
+    el = twin.linear_elements
+    sub = [k for k, name in enumerate(el.names) if name.endswith("_subgrade")]
+    assert len(sub) == 8
+    carried = np.sum(el.stiffness[sub] * el.spring_length[sub])
     assert carried == pytest.approx((83_500.0 + m.body_mass[track].sum()) * GRAVITY, rel=1e-12)
 
 

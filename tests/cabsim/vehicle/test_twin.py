@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cabsim.errors import InputError, SimulationError
-from cabsim.vehicle import creep, synthetic_inputs
+from cabsim.vehicle import creep, suspension, synthetic_inputs
 from cabsim.vehicle.parameters import EP09, GRAVITY
 from cabsim.vehicle.results import WHEELS
 from tests.cabsim.vehicle.conftest import smooth_ramp
@@ -232,9 +232,10 @@ def test_scenario_with_turnout_and_rail_joint(twin):
 
 
 def test_callback_forces_follow_the_documented_equations(twin):
-    """qfrc_passive with the callback minus without it = the equations of the wheel-rail docstrings
-    (creep.py, wheel_rail/vertical.py, wheel_rail/tangential.py), written out here again in numpy (random
-    state and inputs, wheelset 2 pushed into its left flange; the Hertz-pad cubic solved by numpy.roots)."""
+    """qfrc_passive with the callback minus without it (and less the folded spring-dampers) = the equations
+    of the wheel-rail docstrings (creep.py, wheel_rail/vertical.py, wheel_rail/tangential.py), written out
+    here again in numpy (random state and inputs, wheelset 2 pushed into its left flange; the Hertz-pad
+    cubic solved by numpy.roots)."""
     m = twin.model
     rng = np.random.default_rng(3)
     d = twin.home_data()
@@ -261,7 +262,10 @@ def test_callback_forces_follow_the_documented_equations(twin):
         mujoco.mj_forward(m, d)
     finally:
         creep.install()
-    delta = with_creep - d.qfrc_passive
+    # less the spring-dampers the callback also applies (test_suspension.py checks them against MuJoCo)
+    springs = np.zeros(m.nv)
+    suspension.suspension_forces(m.numeric(suspension.SUSPENSION_NUMERIC).data, d.qpos, d.qvel, springs)
+    delta = with_creep - d.qfrc_passive - springs
     dofs = []
     for i in range(1, 5):
         jy, jp = m.joint(f"wheelset_{i}_y").dofadr[0], m.joint(f"wheelset_{i}_yaw").dofadr[0]
