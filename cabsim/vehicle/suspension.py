@@ -1,29 +1,37 @@
 """The twin's linear spring-damper elements evaluated in its compiled passive-force callback.
 
 In ``models/ep09.xml`` every suspension and track spring-damper is a MuJoCo *fixed tendon*: a length
-L = Σ_j c_j q_j over joint coordinates q_j with coefficients c_j [m/m or m/rad], a stiffness k and a
-damping c. MuJoCo's passive force of such a tendon is
+L_e = Σ_j c_ej q_j over joint coordinates q_j with coefficients c_ej [m/m or m/rad], a stiffness k_e
+[N/m] and a damping c_e [N s/m]. MuJoCo's passive force of such a tendon, with one rest length L_s,e, is
 
-    f = k (L_s − L) − c L̇,   L̇ = Σ_j c_j q̇_j,   qfrc_passive[j] += c_j f,
+    f_e = k_e (L_s,e − L_e) − c_e L̇_e,   L̇_e = Σ_j c_ej q̇_j,   qfrc_passive[j] += c_ej f_e.
 
-with L_s the spring length (the nearer end of the rest range [L_lo, L_hi]: f_spring = 0 inside it).
-MuJoCo evaluates every tendon through its general sparse tendon pipeline (lengths and the Jacobian in
-the position stage, velocities, then the passive force); for these 58 elements of 4-6 terms that is
-about 4 µs of a 13.5 µs step. :func:`fold` compiles the model with those tendons moved into the model
-numeric :data:`SUSPENSION_NUMERIC`, and :func:`suspension_forces` applies the same equation from there in
-the compiled callback (:mod:`cabsim.vehicle.creep_compiled`): the same forces to rounding (checked
-against MuJoCo's own ``qfrc_spring + qfrc_damper`` in the tests), at about 0.4 µs per step.
+Summed over the elements this is linear in the state:
 
-Only tendons that MuJoCo would treat exactly by the equation above are moved: fixed tendons with a
-linear stiffness or damping, without limits, friction loss, armature, polynomial terms or plasticity,
-and not used by an actuator, sensor or equality. The others (the lateral bump stops: limits, handled by
-MuJoCo's constraint solver) stay MuJoCo tendons. The XML file is unchanged: MuJoCo alone still
-simulates the suspension from it.
+    Q = f0 − K q − C q̇,   K = Σ_e k_e c_e c_eᵀ,   C = Σ_e c_e c_e c_eᵀ,   f0 = Σ_e k_e L_s,e c_e,
 
-Numeric layout (:data:`LAYOUT_VERSION`): [version, E elements, W terms, then per element
-(k [N/m], c [N s/m], L_lo [m], L_hi [m], first term, term count, index of the tendon in the source
-model), then per term (qpos address, dof address, coefficient)]; the element names are the custom text
-:data:`SUSPENSION_NAMES` (space-separated, in element order).
+the suspension's stiffness and damping matrices (58 × 58, 276 non-zero entries for the EP09) and its
+preload forces. MuJoCo evaluates every tendon through its general sparse tendon pipeline (lengths and the
+Jacobian in the position stage, velocities, then the passive force): about 4.1 µs of its 13.7 µs step for
+these 58 elements. :func:`fold` compiles the model with those tendons moved into the model numeric
+:data:`SUSPENSION_NUMERIC`, and :func:`suspension_forces` adds Q from there in the compiled callback
+(:mod:`cabsim.vehicle.creep_compiled`): MuJoCo's own forces to rounding (checked against its
+``qfrc_spring + qfrc_damper`` in the tests), 1.0 µs per step.
+
+Only tendons that MuJoCo treats exactly by the equation above are moved: fixed tendons over slide and
+hinge joints with a name, a linear stiffness or damping and one rest length (no deadband), without
+limits, friction loss, armature, polynomial terms or plasticity, and not used by an actuator, sensor or
+equality; nothing when the model disables MuJoCo's springs or dampers.
+The others (the lateral bump stops: limits, handled by MuJoCo's constraint solver) stay MuJoCo tendons.
+The XML file is unchanged: MuJoCo alone still simulates the suspension from it.
+
+Numeric layout (:data:`LAYOUT_VERSION`): [version, E elements, W terms, R rows (= nv), Z matrix entries,
+then per element (k, c, L_lo, L_hi, first term, term count, index of the tendon in the source model),
+per term (qpos address, DOF address, coefficient), f0 (R), the row pointers (R + 1) and per entry (qpos
+address and DOF address of column j, K_ij, C_ij) in compressed rows, row i = DOF i]; the element names are
+the custom text :data:`SUSPENSION_NAMES` (space-separated, in element order). The kernel reads the
+matrices; the elements and terms give the deflections (:func:`linear_elements`) and are what
+:func:`check_model` rebuilds the matrices from.
 """
 
 from __future__ import annotations
@@ -120,7 +128,9 @@ def foldable(model: mujoco.MjModel) -> list[int]:
                  and model.tendon_armature[t] == 0 and not np.any(model.tendon_stiffnesspoly[t])
                  and not np.any(model.tendon_dampingpoly[t]) and model.tendon_plasticadr[t] < 0)
         active = model.tendon_stiffness[t] != 0 or model.tendon_damping[t] != 0
-        if scalar and plain and active and t not in used:
+        name = model.tendon(t).name
+        named = bool(name) and " " not in name  # the names are stored as one space-separated text
+        if scalar and plain and active and named and t not in used:
             out.append(t)
     return out
 
@@ -185,22 +195,18 @@ def _parts(data: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None
 def fold(spec: mujoco.MjSpec) -> mujoco.MjModel:
     """Compile ``spec`` with its plain spring-damper tendons moved into :data:`SUSPENSION_NUMERIC`.
 
-    Raises :class:`SuspensionLayoutError` if the spec already has the numeric, or if it disables
-    MuJoCo's springs or dampers (the folded elements would ignore the flags).
+    A spec that disables MuJoCo's springs or dampers is compiled as it is (the folded elements would
+    ignore the flags). Raises :class:`SuspensionLayoutError` if the spec already has the numeric.
     """
-    flags = int(mujoco.mjtDisableBit.mjDSBL_SPRING) | int(mujoco.mjtDisableBit.mjDSBL_DAMPER)
-    if spec.option.disableflags & flags:
-        raise SuspensionLayoutError("model disables springs or dampers: its tendons cannot be folded")
     if any(n.name == SUSPENSION_NUMERIC for n in spec.numerics):
         raise SuspensionLayoutError(f"model already has a numeric '{SUSPENSION_NUMERIC}'",
                                     element=SUSPENSION_NUMERIC)
     model = spec.compile()
-    moved = foldable(model)
+    flags = int(mujoco.mjtDisableBit.mjDSBL_SPRING) | int(mujoco.mjtDisableBit.mjDSBL_DAMPER)
+    moved = foldable(model) if not model.opt.disableflags & flags else []
     if not moved:
         return model
     names = [model.tendon(t).name for t in moved]
-    if any(not n or " " in n for n in names):
-        raise SuspensionLayoutError("every folded tendon needs a name without spaces")
     data = table(model, moved)
     for name in names:
         spec.delete(spec.tendon(name))

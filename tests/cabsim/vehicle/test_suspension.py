@@ -46,7 +46,8 @@ def test_folded_forces_are_mujocos_tendon_forces(twin, source):
 
 def test_only_what_mujoco_must_handle_stays_a_tendon(twin, source):
     """The bump stops (limits: MuJoCo's constraint solver) stay tendons, the 58 spring-dampers are folded;
-    a deadband, an armature, a polynomial stiffness or a tendon a sensor reads is never folded."""
+    a deadband, an armature, a polynomial stiffness, a tendon a sensor reads or an unnamed one is never
+    folded."""
     assert [twin.model.tendon(t).name for t in range(twin.model.ntendon)] == ["lateral_bumpstop_1",
                                                                                "lateral_bumpstop_2"]
     assert len(suspension.foldable(source)) == source.ntendon - 2 == 58
@@ -56,10 +57,11 @@ def test_only_what_mujoco_must_handle_stays_a_tendon(twin, source):
     spec.tendon("primary_2_left_z").stiffness = [4.5e6, 1e8, 0.0]  # cubic term
     spec.add_sensor(type=mujoco.mjtSensor.mjSENS_TENDONPOS, objtype=mujoco.mjtObj.mjOBJ_TENDON,
                     objname="traction_link_1", name="probe")
+    spec.tendon("yaw_damper_1_left").name = ""  # unnamed: no name to report its deflection by
     folded = suspension.fold(spec)
     kept = {folded.tendon(t).name for t in range(folded.ntendon)}
     assert kept == {"lateral_bumpstop_1", "lateral_bumpstop_2", "secondary_1_left_z", "primary_1_left_z",
-                    "primary_2_left_z", "traction_link_1"}
+                    "primary_2_left_z", "traction_link_1", ""}
     suspension.check_model(folded)
 
 
@@ -113,8 +115,12 @@ def test_a_malformed_table_is_named_and_never_runs_silently(twin):
     suspension.check_model(twin.model)
 
 
-def test_a_spec_that_disables_springs_is_not_folded(twin):
+def test_a_spec_that_disables_dampers_or_has_the_table_is_not_folded(twin):
     spec = mujoco.MjSpec.from_file(twin.path)
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_DAMPER)
-    with pytest.raises(suspension.SuspensionLayoutError, match="disables springs or dampers"):
+    kept = suspension.fold(spec)
+    assert kept.ntendon == 60 and suspension.linear_elements(kept).folded.sum() == 0
+    spec = mujoco.MjSpec.from_file(twin.path)
+    spec.add_numeric(name=suspension.SUSPENSION_NUMERIC, data=[0.0])
+    with pytest.raises(suspension.SuspensionLayoutError, match="already has"):
         suspension.fold(spec)
