@@ -43,7 +43,7 @@ def source_model(twin: Twin) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_path(twin.path)
 
 
-def bare_rollout(twin: Twin, nstep: int, m: mujoco.MjModel, chunk: int = 20_000) -> tuple[float, float]:
+def bare_rollout(nstep: int, m: mujoco.MjModel, chunk: int = 20_000) -> tuple[float, float]:
     """Return (wall, CPU) seconds of rolling model ``m`` out bare for ``nstep`` steps from its home state."""
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
@@ -137,7 +137,7 @@ def main() -> int:
     nstep = round(sim_time / twin.dt)
     source = source_model(twin)
     twin.run_inputs(inputs, chunk_seconds=10.0)  # warm-up (compiles the callback on first use)
-    bare_rollout(twin, 20_000, source)
+    bare_rollout(20_000, source)
     whole, parts, cpu_whole, bare, cpu_bare, home, folded = [], [], [], [], [], [], []
     for _ in range(args.repeats):
         c0 = time.process_time()
@@ -148,7 +148,7 @@ def main() -> int:
         wall, cpu = bare_rollout_like_run(twin, inputs, source)
         bare.append(wall)
         cpu_bare.append(cpu)
-        home.append(bare_rollout(twin, nstep, source)[0])
+        home.append(bare_rollout(nstep, source)[0])
         folded.append(bare_rollout_like_run(twin, inputs, twin.model)[0])
     med = statistics.median
     res = {

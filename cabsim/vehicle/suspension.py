@@ -54,6 +54,8 @@ SUSPENSION_NAMES = "cabsim_suspension_names"
 LAYOUT_VERSION = 1.0
 #: values before the elements, per element, per term, per matrix entry
 HEADER, ELEMENT, TERM, ENTRY = 5, 7, 3, 4
+#: the joint types a folded term may have (one coordinate, qpos and qvel alike)
+_SCALAR_JOINTS = (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE))
 
 
 class SuspensionLayoutError(SimulationError):
@@ -120,8 +122,7 @@ def foldable(model: mujoco.MjModel) -> list[int]:
         adr, num = int(model.tendon_adr[t]), int(model.tendon_num[t])
         fixed = num > 0 and all(int(model.wrap_type[w]) == int(mujoco.mjtWrap.mjWRAP_JOINT)
                                 for w in range(adr, adr + num))
-        kinds = (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE))
-        scalar = fixed and all(int(model.jnt_type[model.wrap_objid[w]]) in kinds
+        scalar = fixed and all(int(model.jnt_type[model.wrap_objid[w]]) in _SCALAR_JOINTS
                                for w in range(adr, adr + num))
         low, high = model.tendon_lengthspring[t]
         plain = (low == high and not model.tendon_limited[t] and model.tendon_frictionloss[t] == 0
@@ -250,9 +251,8 @@ def check_model(model: mujoco.MjModel) -> None:
         for e, (first, count) in enumerate(rows[:, 4:6]):
             if not (0 <= first and 0 <= count and first + count <= nt):
                 bad.append(f"element {e}: terms [{first:g}, {first + count:g}) outside [0, {nt})")
-        kinds = (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE))
         scalar = {(int(model.jnt_qposadr[j]), int(model.jnt_dofadr[j])) for j in range(model.njnt)
-                  if int(model.jnt_type[j]) in kinds}
+                  if int(model.jnt_type[j]) in _SCALAR_JOINTS}
         wrong = [t for t, (iq, iv, _) in enumerate(terms) if (iq, iv) not in scalar]
         if wrong:
             shown = ", ".join(f"{t} ({terms[t, 0]:g}, {terms[t, 1]:g})" for t in wrong[:3])

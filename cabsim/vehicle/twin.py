@@ -162,8 +162,6 @@ class Twin:
         )
         #: the linear elements (suspension, track), folded or MuJoCo tendons, in ep09.xml's order
         self.linear_elements = suspension.linear_elements(m)
-        #: their names and length Jacobians (n, nv) [m/m, m/rad]
-        self.tendon_names, self.tendon_matrix = self.linear_elements.names, self.linear_elements.jacobian
         self.static_wheel_load = self.vertical.static_load
         # joint ids of each wheel's contact kinematics: (wheelset bounce, roll, lever arm ±b0, sleeper)
         b0 = self.creep.contact_half_spacing
@@ -418,9 +416,10 @@ class Twin:
         with np.errstate(divide="ignore", invalid="ignore"):
             y_over_q = np.where(q > 1.0, lateral / np.maximum(q, 1.0), np.nan)
         # the vehicle's suspension only (the lumped track's springs are not reported)
-        kept = [t for t, name in enumerate(self.tendon_names) if not name.startswith("track_")]
-        deflection = qpos @ self.tendon_matrix[kept].T
-        deflections = {self.tendon_names[t]: deflection[:, i] for i, t in enumerate(kept)}
+        el = self.linear_elements
+        kept = [t for t, name in enumerate(el.names) if not name.startswith("track_")]
+        deflection = qpos @ el.jacobian[kept].T
+        deflections = {el.names[t]: deflection[:, i] for i, t in enumerate(kept)}
         bodies = {}
         for j, name in enumerate(self.joint_names):
             bodies[name] = qpos[:, j]
